@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(tessera VERSION 0.1.0 DESCRIPTION "Networked ray-tracing render service" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TESSERA_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+option(TESSERA_BUILD_BENCH "Build the benchmarks" ON)
+option(TESSERA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Warnings, gathered in one target that every target links PRIVATE.
+add_library(tessera_warnings INTERFACE)
+target_compile_options(tessera_warnings INTERFACE
+    -Wall -Wextra -Wpedantic
+    -Wshadow              # a local that hides a member or an outer local
+    -Wnon-virtual-dtor    # a class with virtuals that is deleted through a base pointer
+    -Wimplicit-fallthrough
+    # Every field of the scene model has a default; leaving the trailing ones out of an
+    # aggregate initialiser is how the model is meant to be used.
+    -Wno-missing-field-initializers)
+
+# Floating point must give the same bits on every build and machine: no contraction of a*b+c
+# into an FMA (which some CPUs have and others lack), no fast-math reassociation.
+add_library(tessera_fp INTERFACE)
+target_compile_options(tessera_fp INTERFACE -ffp-contract=off -fno-fast-math)
+
+if(TESSERA_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
+
+add_subdirectory(renderer)
+add_subdirectory(client)
+
+if(TESSERA_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()
+if(TESSERA_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()

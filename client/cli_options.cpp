@@ -1,0 +1,333 @@
+#include "cli_options.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cstdint>
+#include <vector>
+
+namespace tessera::client {
+
+namespace {
+
+// Kept in step with project(VERSION) in the top-level CMakeLists.txt.
+constexpr std::string_view kVersion = "0.1.0";
+
+constexpr std::string_view kProgramHelp =
+    "tessera: renders a Tessera scene to an image on this machine.\n"
+    "\n"
+    "Usage:\n"
+    "  tessera render SCENE -o OUT [--format png|pfm] [--region x,y,w,h]\n"
+    "                 [--threads N] [--tile N] [--stats]\n"
+    "  tessera validate SCENE\n"
+    "  tessera COMMAND --help\n"
+    "  tessera --help | --version\n"
+    "\n"
+    "Commands:\n"
+    "  render     render SCENE to an image file\n"
+    "  validate   check SCENE and report the first error\n"
+    "\n"
+    "SCENE is a JSON scene file (docs/scene-format.md), or - for standard input.\n"
+    "Exit status: 0 done, 1 the work failed (unreadable input, unwritable output, out of\n"
+    "memory), 2 bad usage or an invalid scene.\n";
+
+constexpr std::string_view kRenderHelp =
+    "Usage: tessera render SCENE -o OUT [options]\n"
+    "\n"
+    "Renders SCENE (a JSON file, or - for standard input) to OUT (or - for standard\n"
+    "output). A file is written whole or not at all: to a temporary file beside OUT,\n"
+    "renamed onto OUT once complete.\n"
+    "\n"
+    "Options:\n"
+    "  -o, --output OUT     the image to write; - for standard output\n"
+    "  --format png|pfm     png: 8-bit RGB through the scene's transfer curve; pfm: 32-bit\n"
+    "                       float linear RGB (default: pfm if OUT ends in .pfm, else png)\n"
+    "  --region x,y,w,h     render only this rectangle of the image (x, y: its top-left\n"
+    "                       pixel, rows counted from the top); it must lie inside the image\n"
+    "  --threads N          worker threads (default 0: one per hardware thread)\n"
+    "  --tile N             side of the square tiles in pixels (default 32)\n"
+    "  --stats              print one JSON object of render statistics to stderr at the end\n"
+    "  -h, --help           print this help\n";
+
+constexpr std::string_view kValidateHelp =
+    "Usage: tessera validate SCENE\n"
+    "\n"
+    "Reads SCENE (a JSON file, or - for standard input) and checks it as a render would.\n"
+    "Prints \"SCENE: ok\" and exits 0 when it is valid; otherwise prints the first error,\n"
+    "with its place (FILE:LINE:COLUMN for malformed JSON, the JSON Pointer of the value for\n"
+    "a broken rule), and exits 2.\n"
+    "\n"
+    "Options:\n"
+    "  -h, --help           print this help\n";
+
+// Flags that later versions take; refused by name rather than as unknown, so that a script
+// written for a later version fails clearly.
+constexpr std::string_view kLaterValueFlags[] = {"--server", "--parallel", "--retries", "--tiles",
+                                                 "--index"};
+constexpr std::string_view kLaterSwitches[] = {"--spd"};
+
+template <std::size_t N>
+bool is_one_of(std::string_view s, const std::string_view (&list)[N]) {
+    return std::find(std::begin(list), std::end(list), s) != std::end(list);
+}
+
+std::string quoted(std::string_view s) {
+    std::string q = "'";  // not "'" + std::string(s): GCC 12 warns falsely (-Wrestrict)
+    q += s;
+    q += '\'';
+    return q;
+}
+
+// Walks a subcommand's arguments: options (with their values, "--name value" or
+// "--name=value") and positionals ("-" is a positional; after "--" everything is).
+class ArgCursor {
+  public:
+    ArgCursor(std::span<const std::string_view> args, std::string prefix)
+        : args_(args), prefix_(std::move(prefix)) {}
+
+    bool done() const { return index_ >= args_.size(); }
+
+    // Steps to the next argument, false at the end. An option has a name ("--tile") and,
+    // when written --name=value, an inline value.
+    bool next() {
+        name_ = {};
+        inline_value_.reset();
+        if (!options_ended_ && !done() && args_[index_] == "--") {
+            options_ended_ = true;
+            ++index_;
+        }
+        if (done()) return false;
+        const std::string_view arg = args_[index_++];
+        positional_ = arg;
+        if (options_ended_ || arg.size() < 2 || arg[0] != '-') return true;
+        name_ = arg;
+        if (arg.starts_with("--")) {
+            if (const std::size_t eq = arg.find('='); eq != std::string_view::npos) {
+                name_ = arg.substr(0, eq);
+                inline_value_ = arg.substr(eq + 1);
+            }
+        }
+        return true;
+    }
+
+    bool is_option() const { return !name_.empty(); }
+    std::string_view name() const { return name_; }
+    std::string_view positional() const { return positional_; }
+
+    // The option's value: after '=', or the next argument whatever it looks like (so that
+    // "-o -" works).
+    Expected<std::string_view, UsageError> value() {
+        if (inline_value_) return *inline_value_;
+        if (done()) return error(std::string(name_) + " needs a value");
+        return args_[index_++];
+    }
+
+    Expected<bool, UsageError> no_value() const {
+        if (inline_value_) return error(std::string(name_) + " takes no value");
+        return true;
+    }
+
+    Unexpected<UsageError> error(const std::string& message) const {
+        return Unexpected{UsageError{prefix_ + ": " + message, subcommand()}};
+    }
+
+  private:
+    std::string subcommand() const {
+        const std::size_t space = prefix_.find(' ');
+        return space == std::string::npos ? "" : prefix_.substr(space + 1);
+    }
+
+    std::span<const std::string_view> args_;
+    std::string prefix_;  // "tessera render"
+    std::size_t index_ = 0;
+    bool options_ended_ = false;
+    std::string_view name_;
+    std::string_view positional_;
+    std::optional<std::string_view> inline_value_;
+};
+
+// A decimal integer in [low, high], or the reason it is not, naming the flag.
+Expected<int, std::string> parse_int(std::string_view flag, std::string_view text, int low,
+                                     int high) {
+    int value = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    const std::string head = std::string(flag) + " " + std::string(text) + ": ";
+    if (ec == std::errc::result_out_of_range) {
+        return Unexpected{head + "must be between " + std::to_string(low) + " and " +
+                          std::to_string(high)};
+    }
+    if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
+        return Unexpected{head + "not an integer"};
+    }
+    if (value < low || value > high) {
+        return Unexpected{head + "must be between " + std::to_string(low) + " and " +
+                          std::to_string(high)};
+    }
+    return value;
+}
+
+Expected<Region, std::string> parse_region(std::string_view text) {
+    const std::string head = "--region " + std::string(text) + ": ";
+    std::vector<int> parts;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t comma = std::min(text.find(',', start), text.size());
+        const std::string_view part = text.substr(start, comma - start);
+        int value = 0;
+        const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), value);
+        if (part.empty() || ec != std::errc() || end != part.data() + part.size()) {
+            return Unexpected{head + "expected x,y,w,h (four integers)"};
+        }
+        parts.push_back(value);
+        if (comma == text.size()) break;
+        start = comma + 1;
+    }
+    if (parts.size() != 4) return Unexpected{head + "expected x,y,w,h (four integers)"};
+    const Region r{parts[0], parts[1], parts[2], parts[3]};
+    if (r.x < 0 || r.y < 0) return Unexpected{head + "x and y must be at least 0"};
+    if (r.width < 1 || r.height < 1) return Unexpected{head + "w and h must be at least 1"};
+    return r;
+}
+
+Expected<ImageFormat, std::string> parse_format(std::string_view text) {
+    if (text == "png") return ImageFormat::png;
+    if (text == "pfm") return ImageFormat::pfm;
+    return Unexpected{"--format " + std::string(text) + ": must be png or pfm"};
+}
+
+Expected<Command, UsageError> parse_render(std::span<const std::string_view> args) {
+    ArgCursor in(args, "tessera render");
+    RenderArgs r;
+    std::optional<ImageFormat> format;
+    bool have_output = false, have_threads = false, have_tile = false;
+    while (in.next()) {
+        if (!in.is_option()) {
+            if (!r.scene.empty()) {
+                return in.error("more than one scene given (" + quoted(r.scene) + " and " +
+                                quoted(in.positional()) + ")");
+            }
+            r.scene = std::string(in.positional());
+            continue;
+        }
+        const std::string_view name = in.name();
+        if (name == "-h" || name == "--help") return Command{ShowText{std::string(kRenderHelp)}};
+        if (is_one_of(name, kLaterValueFlags) || is_one_of(name, kLaterSwitches)) {
+            return in.error(std::string(name) + " is not available yet");
+        }
+        auto once = [&](bool& seen) -> std::optional<Unexpected<UsageError>> {
+            if (seen) return in.error(std::string(name) + " given twice");
+            seen = true;
+            return std::nullopt;
+        };
+        if (name == "--stats") {
+            if (auto ok = in.no_value(); !ok) return Unexpected{ok.error()};
+            r.stats = true;
+            continue;
+        }
+        if (name != "-o" && name != "--output" && name != "--format" && name != "--region" &&
+            name != "--threads" && name != "--tile") {
+            return in.error("unknown option " + std::string(name));
+        }
+        auto value = in.value();
+        if (!value) return Unexpected{value.error()};
+        const std::string_view text = *value;
+        if (name == "-o" || name == "--output") {
+            if (auto e = once(have_output)) return *e;
+            if (text.empty()) return in.error(std::string(name) + " needs a value");
+            r.output = std::string(text);
+        } else if (name == "--format") {
+            if (format) return in.error("--format given twice");
+            auto f = parse_format(text);
+            if (!f) return in.error(f.error());
+            format = *f;
+        } else if (name == "--region") {
+            if (r.region) return in.error("--region given twice");
+            auto region = parse_region(text);
+            if (!region) return in.error(region.error());
+            r.region = *region;
+            r.region_text = std::string(text);
+        } else if (name == "--threads") {
+            if (auto e = once(have_threads)) return *e;
+            auto n = parse_int(name, text, 0, 4096);
+            if (!n) return in.error(n.error());
+            r.threads = *n;
+        } else {
+            if (auto e = once(have_tile)) return *e;
+            auto n = parse_int(name, text, 1, 65536);
+            if (!n) return in.error(n.error());
+            r.tile_size = *n;
+        }
+    }
+    if (r.scene.empty()) return in.error("no scene given");
+    if (!have_output) return in.error("no output given (-o OUT, or -o - for standard output)");
+    r.format =
+        format.value_or(has_extension(r.output, ".pfm") ? ImageFormat::pfm : ImageFormat::png);
+    return Command{std::move(r)};
+}
+
+Expected<Command, UsageError> parse_validate(std::span<const std::string_view> args) {
+    ArgCursor in(args, "tessera validate");
+    ValidateArgs v;
+    while (in.next()) {
+        if (!in.is_option()) {
+            if (!v.scene.empty()) {
+                return in.error("more than one scene given (" + quoted(v.scene) + " and " +
+                                quoted(in.positional()) + ")");
+            }
+            v.scene = std::string(in.positional());
+            continue;
+        }
+        if (in.name() == "-h" || in.name() == "--help") {
+            return Command{ShowText{std::string(kValidateHelp)}};
+        }
+        return in.error("unknown option " + std::string(in.name()));
+    }
+    if (v.scene.empty()) return in.error("no scene given");
+    return Command{std::move(v)};
+}
+
+}  // namespace
+
+Expected<Command, UsageError> parse_command_line(std::span<const std::string_view> args) {
+    auto fail = [](std::string message) {
+        return Unexpected{UsageError{"tessera: " + std::move(message), ""}};
+    };
+    if (args.empty()) return fail("no command given");
+    const std::string_view first = args[0];
+    const auto rest = args.subspan(1);
+    if (first == "-h" || first == "--help" || first == "help") {
+        return Command{ShowText{std::string(kProgramHelp)}};
+    }
+    if (first == "--version") return Command{ShowText{"tessera " + std::string(kVersion) + "\n"}};
+    if (first == "render") return parse_render(rest);
+    if (first == "validate") return parse_validate(rest);
+    if (first == "stitch") return fail("stitch is not available yet");
+    if (is_one_of(first, kLaterValueFlags) || is_one_of(first, kLaterSwitches)) {
+        return fail(std::string(first) + " is not available yet");
+    }
+    if (first.starts_with("-")) return fail("unknown option " + std::string(first));
+    return fail("unknown command " + quoted(first));
+}
+
+bool has_extension(std::string_view path, std::string_view extension) {
+    if (path.size() < extension.size()) return false;
+    const std::string_view tail = path.substr(path.size() - extension.size());
+    return std::equal(tail.begin(), tail.end(), extension.begin(), [](char a, char b) {
+        return std::tolower(static_cast<unsigned char>(a)) ==
+               std::tolower(static_cast<unsigned char>(b));
+    });
+}
+
+std::optional<std::string> check_region_fits(const RenderArgs& args, int width, int height) {
+    if (!args.region) return std::nullopt;
+    const Region& r = *args.region;
+    // In 64 bits: x + w may pass INT_MAX.
+    if (static_cast<std::int64_t>(r.x) + r.width <= width &&
+        static_cast<std::int64_t>(r.y) + r.height <= height) {
+        return std::nullopt;
+    }
+    return "--region " + args.region_text + ": outside the " + std::to_string(width) + "x" +
+           std::to_string(height) + " image";
+}
+
+}  // namespace tessera::client

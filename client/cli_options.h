@@ -1,0 +1,53 @@
+// The command line of `tessera` (docs/cli.md): each subcommand's arguments, parsed and
+// checked into plain values before any work starts.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "tessera/expected.h"
+#include "tessera/image_io.h"
+#include "tessera/region.h"
+
+namespace tessera::client {
+
+// `--help` or `--version`: the text to print on standard output, then exit 0.
+struct ShowText {
+    std::string text;
+};
+
+struct RenderArgs {
+    std::string scene;                      // a path, or "-" for standard input
+    std::string output;                     // a path, or "-" for standard output
+    ImageFormat format = ImageFormat::png;  // --format, else from the output's extension
+    std::optional<Region> region;           // checked against the image once it is known
+    std::string region_text;                // --region as given, for that check's message
+    int threads = 0;                        // 0: one per hardware thread
+    int tile_size = 32;
+    bool stats = false;
+};
+
+struct ValidateArgs {
+    std::string scene;  // a path, or "-" for standard input
+};
+
+using Command = std::variant<ShowText, RenderArgs, ValidateArgs>;
+
+struct UsageError {
+    std::string message;     // the whole line, program and subcommand first
+    std::string subcommand;  // whose --help to point at; empty for the program's
+};
+
+// Parses the arguments after the program name.
+Expected<Command, UsageError> parse_command_line(std::span<const std::string_view> args);
+
+// Whether `path` ends in `extension` (".pfm"), ignoring case.
+bool has_extension(std::string_view path, std::string_view extension);
+
+// "--region 0,0,800,10: outside the 640x480 image", or nothing when the region fits.
+std::optional<std::string> check_region_fits(const RenderArgs& args, int width, int height);
+
+}  // namespace tessera::client

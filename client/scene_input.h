@@ -1,0 +1,27 @@
+// The scene a command names: read from a file or standard input, parsed and built, every
+// failure turned into a Failure whose message names the file and the place in it.
+#pragma once
+
+#include <string>
+
+#include "failure.h"
+#include "tessera/error.h"
+#include "tessera/scene.h"
+#include "tessera/world.h"
+
+namespace tessera::client {
+
+// The name messages use for a scene path ("<stdin>" for "-").
+std::string display_name(const std::string& path);
+
+// "FILE:LINE:COLUMN: what" for malformed JSON (as compilers write it, so that editors can
+// jump there), "FILE: /json/pointer: what" for a broken rule.
+std::string describe(const std::string& name, const SceneError& e);
+
+// Reads and parses the scene at `path` ("-": standard input). Throws Failure.
+Scene load_scene(const std::string& path);
+
+// Builds the world; throws Failure, described as load_scene() does.
+World build_world(const Scene& scene, const std::string& path);
+
+}  // namespace tessera::client

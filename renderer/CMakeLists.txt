@@ -1,0 +1,31 @@
+# The tracer core: a library with no HTTP, no Asio and no JSON types in its public headers.
+add_library(tessera_renderer STATIC
+    src/bvh.cpp
+    src/camera.cpp
+    src/error.cpp
+    src/image.cpp
+    src/image_io.cpp
+    src/intersect.cpp
+    src/json_reader.cpp
+    src/mesh_transform.cpp
+    src/obj_reader.cpp
+    src/polygon_shape.cpp
+    src/render.cpp
+    src/sampler.cpp
+    src/scene.cpp
+    src/scene_json.cpp
+    src/shading.cpp
+    src/tiles.cpp
+    src/validate.cpp
+    src/world.cpp
+)
+add_library(tessera::renderer ALIAS tessera_renderer)
+target_include_directories(tessera_renderer
+    PUBLIC include
+    PRIVATE src ${STB_INCLUDE_DIR})
+target_link_libraries(tessera_renderer
+    PUBLIC Threads::Threads
+    PRIVATE nlohmann_json::nlohmann_json Boost::headers PkgConfig::LIBDEFLATE
+            tessera_warnings tessera_fp)
+# Determinism holds for consumers too: inline code from the public headers is compiled by them.
+target_compile_options(tessera_renderer INTERFACE -ffp-contract=off)

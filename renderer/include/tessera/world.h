@@ -1,0 +1,42 @@
+// The render-ready form of a scene: flattened primitives, resolved materials, lights and the
+// acceleration structure. Built once, immutable, shared by every thread that traces it.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "tessera/scene.h"
+
+namespace tessera {
+
+namespace detail {
+struct WorldData;  // the renderer's own view (renderer/src/world_data.h)
+}
+
+struct WorldInfo {
+    std::uint64_t triangles = 0;          // after dropping degenerate ones
+    std::uint64_t triangles_dropped = 0;  // zero-area triangles of meshes, not traced
+    std::uint64_t primitives = 0;         // everything in the BVH (planes are apart)
+    std::uint64_t bvh_nodes = 0;
+    std::uint64_t bvh_bytes = 0;  // nodes and primitive references
+    double build_ms = 0;          // Scene -> World, BVH included
+};
+
+class World {
+  public:
+    // Builds the world. Throws SceneException if the scene breaks a rule of validate().
+    explicit World(const Scene& scene);
+    ~World();
+    World(World&&) noexcept;
+    World& operator=(World&&) noexcept;
+
+    const WorldInfo& info() const;
+    const ImageSpec& image() const;
+
+    const detail::WorldData& data() const { return *data_; }
+
+  private:
+    std::unique_ptr<const detail::WorldData> data_;
+};
+
+}  // namespace tessera

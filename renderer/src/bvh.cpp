@@ -1,0 +1,190 @@
+#include "bvh.h"
+
+#include <algorithm>
+#include <array>
+#include <limits>
+#include <numeric>
+
+namespace tessera::detail {
+namespace {
+
+constexpr int kBins = 16;
+// Relative costs for the SAH: visiting a node against testing one item.
+constexpr double kTraversalCost = 1.0;
+constexpr double kItemCost = 1.0;
+// Past this depth, splits are at the median: it bounds the depth for any input, however
+// lopsided the SAH's choices would be.
+constexpr int kSahDepthLimit = 64;
+
+struct Split {
+    int axis = -1;
+    int bin = 0;  // items in bins [0, bin] go left
+    double cost = 0;
+};
+
+struct BuildOutput {
+    std::vector<BvhNode> nodes;
+    std::vector<std::uint32_t> order;
+    int depth = 0;
+};
+
+struct Range {
+    std::uint32_t node;    // index of the node to fill
+    std::uint32_t parent;  // the node whose `index` names this one when it is a second child
+    std::uint32_t begin, end;
+    int depth;
+    bool second_child;
+};
+
+class Builder {
+  public:
+    explicit Builder(const std::vector<Aabb>& boxes) : boxes_(boxes), centroids_(boxes.size()) {
+        for (std::size_t i = 0; i < boxes.size(); ++i)
+            centroids_[i] = boxes[i].centroid();
+    }
+
+    BuildOutput run() {
+        BuildOutput r;
+        r.order.resize(boxes_.size());
+        std::iota(r.order.begin(), r.order.end(), 0u);
+        if (boxes_.empty()) return r;
+        r.nodes.reserve(boxes_.size());
+        std::vector<Range> todo;
+        todo.push_back({0, 0, 0, static_cast<std::uint32_t>(boxes_.size()), 1, false});
+        r.nodes.emplace_back();
+        while (!todo.empty()) {
+            Range range = todo.back();
+            todo.pop_back();
+            if (range.second_child) {
+                range.node = static_cast<std::uint32_t>(r.nodes.size());
+                r.nodes.emplace_back();
+                r.nodes[range.parent].index = range.node;
+            }
+            r.depth = std::max(r.depth, range.depth);
+            build_node(r, range, todo);
+        }
+        return r;
+    }
+
+  private:
+    void build_node(BuildOutput& r, const Range& range, std::vector<Range>& todo) {
+        std::uint32_t* items = r.order.data();
+        Aabb bounds, centroid_bounds;
+        for (std::uint32_t i = range.begin; i < range.end; ++i) {
+            bounds.extend(boxes_[items[i]]);
+            centroid_bounds.extend(centroids_[items[i]]);
+        }
+        BvhNode& node = r.nodes[range.node];
+        node.bounds = bounds;
+        const std::uint32_t n = range.end - range.begin;
+        const auto make_leaf = [&] {
+            node.index = range.begin;
+            node.count = static_cast<std::uint16_t>(n);
+        };
+        if (n == 1) return make_leaf();
+
+        std::uint32_t mid = 0;
+        int axis = max_dimension(centroid_bounds.diagonal());
+        const double extent = centroid_bounds.diagonal()[axis];
+        if (extent > 0 && range.depth < kSahDepthLimit) {
+            const Split split = best_split(items, range, bounds, centroid_bounds);
+            const double leaf_cost = n * kItemCost;
+            if (split.axis < 0 || (n <= Bvh::kMaxLeaf && leaf_cost <= split.cost)) {
+                if (n <= Bvh::kMaxLeaf) return make_leaf();
+            }
+            if (split.axis >= 0) {
+                axis = split.axis;
+                const double lo = centroid_bounds.lo[axis];
+                const double scale = kBins / centroid_bounds.diagonal()[axis];
+                std::uint32_t* m =
+                    std::partition(items + range.begin, items + range.end, [&](std::uint32_t item) {
+                        return bin_of(centroids_[item][axis], lo, scale) <= split.bin;
+                    });
+                mid = static_cast<std::uint32_t>(m - items);
+            }
+        } else if (n <= Bvh::kMaxLeaf) {
+            return make_leaf();
+        }
+        if (mid <= range.begin || mid >= range.end) {
+            // All centroids in one place (or the SAH found nothing): split at the median.
+            mid = range.begin + n / 2;
+            std::nth_element(items + range.begin, items + mid, items + range.end,
+                             [&](std::uint32_t a, std::uint32_t b) {
+                                 return centroids_[a][axis] < centroids_[b][axis] ||
+                                        (centroids_[a][axis] == centroids_[b][axis] && a < b);
+                             });
+        }
+        node.count = 0;
+        node.axis = static_cast<std::uint8_t>(axis);
+        // The first child is built next, at node + 1; the second once the first is done.
+        todo.push_back({0, range.node, mid, range.end, range.depth + 1, true});
+        todo.push_back({static_cast<std::uint32_t>(r.nodes.size()), range.node, range.begin, mid,
+                        range.depth + 1, false});
+        r.nodes.emplace_back();
+    }
+
+    static int bin_of(double c, double lo, double scale) {
+        const int b = static_cast<int>((c - lo) * scale);
+        return std::clamp(b, 0, kBins - 1);
+    }
+
+    Split best_split(const std::uint32_t* items, const Range& range, const Aabb& bounds,
+                     const Aabb& centroid_bounds) const {
+        Split best;
+        best.cost = std::numeric_limits<double>::infinity();
+        const double parent_area = bounds.half_area();
+        for (int axis = 0; axis < 3; ++axis) {
+            const double extent = centroid_bounds.diagonal()[axis];
+            if (!(extent > 0)) continue;
+            const double lo = centroid_bounds.lo[axis];
+            const double scale = kBins / extent;
+            std::array<Aabb, kBins> bin_box;
+            std::array<std::uint32_t, kBins> bin_count{};
+            for (std::uint32_t i = range.begin; i < range.end; ++i) {
+                const int b = bin_of(centroids_[items[i]][axis], lo, scale);
+                bin_box[b].extend(boxes_[items[i]]);
+                ++bin_count[b];
+            }
+            // Sweep from the right for the areas and counts of every right side.
+            std::array<double, kBins> right_area{};
+            std::array<std::uint32_t, kBins> right_count{};
+            Aabb acc;
+            std::uint32_t count = 0;
+            for (int b = kBins - 1; b > 0; --b) {
+                acc.extend(bin_box[b]);
+                count += bin_count[b];
+                right_area[b] = acc.half_area();
+                right_count[b] = count;
+            }
+            acc = Aabb{};
+            count = 0;
+            for (int b = 0; b < kBins - 1; ++b) {
+                acc.extend(bin_box[b]);
+                count += bin_count[b];
+                if (count == 0 || right_count[b + 1] == 0) continue;
+                const double cost =
+                    kTraversalCost +
+                    kItemCost * (acc.half_area() * count + right_area[b + 1] * right_count[b + 1]) /
+                        parent_area;
+                if (cost < best.cost) best = {axis, b, cost};
+            }
+        }
+        return best;
+    }
+
+    const std::vector<Aabb>& boxes_;
+    std::vector<Vec3> centroids_;
+};
+
+}  // namespace
+
+Bvh Bvh::build(const std::vector<Aabb>& boxes) {
+    BuildOutput r = Builder(boxes).run();
+    Bvh bvh;
+    bvh.nodes_ = std::move(r.nodes);
+    bvh.order_ = std::move(r.order);
+    bvh.depth_ = r.depth;
+    return bvh;
+}
+
+}  // namespace tessera::detail

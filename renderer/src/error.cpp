@@ -1,0 +1,15 @@
+#include "tessera/error.h"
+
+namespace tessera {
+
+const char* code_name(ErrorCode code) {
+    switch (code) {
+        case ErrorCode::malformed_json:
+            return "malformed_json";
+        case ErrorCode::invalid_scene:
+            return "invalid_scene";
+    }
+    return "invalid_scene";  // unreachable for a valid enumerator
+}
+
+}  // namespace tessera

@@ -1,0 +1,257 @@
+#include "tessera/image_io.h"
+
+#include <libdeflate.h>
+
+#include <bit>
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <stdexcept>
+
+namespace {
+
+// stb's own deflate is slow and compresses poorly. libdeflate's level 6 (its default) takes
+// ~20 ms for a 1920x1080 render; level 9 is 5-8% smaller but takes 7x as long, level 3 is
+// 9% larger for 7 ms less.
+constexpr int kDeflateLevel = 6;
+
+// stb_image_write calls this for the IDAT stream and frees the result with STBIW_FREE
+// (free), so the buffer must come from malloc.
+unsigned char* zlib_compress(const unsigned char* data, int data_len, int* out_len,
+                             int /*stb's level, unused*/) {
+    libdeflate_compressor* compressor = libdeflate_alloc_compressor(kDeflateLevel);
+    if (compressor == nullptr) return nullptr;
+    const std::size_t bound =
+        libdeflate_zlib_compress_bound(compressor, static_cast<std::size_t>(data_len));
+    auto* out = static_cast<unsigned char*>(std::malloc(bound));
+    std::size_t written = 0;
+    if (out != nullptr) {
+        written = libdeflate_zlib_compress(compressor, data, static_cast<std::size_t>(data_len),
+                                           out, bound);
+    }
+    libdeflate_free_compressor(compressor);
+    if (written == 0 || written > INT_MAX) {
+        std::free(out);
+        return nullptr;
+    }
+    *out_len = static_cast<int>(written);
+    return out;
+}
+
+}  // namespace
+
+// This file is the only user of stb_image_write: its functions stay file-local (static).
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STBIW_ZLIB_COMPRESS zlib_compress
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wshadow"
+#endif
+#include <stb/stb_image_write.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+namespace {
+
+// Every row with the Sub filter rather than stb's per-row choice (all five tried, the
+// smallest sum of absolute values kept): on our renders at 1920x1080 the choice costs 30 ms
+// and gives files 4-6% larger than Sub alone. Set once, before main, since stb reads a
+// global.
+const bool kSubFilterForced = (stbi_write_force_png_filter = 1, true);
+
+}  // namespace
+
+namespace tessera {
+
+namespace {
+
+void append_bytes(void* context, void* data, int size) {
+    auto* out = static_cast<std::vector<std::uint8_t>*>(context);
+    const auto* bytes = static_cast<const std::uint8_t*>(data);
+    out->insert(out->end(), bytes, bytes + size);
+}
+
+// A float's bytes in the given order.
+void put_float(std::uint8_t* out, float f, bool little_endian) {
+    const std::uint32_t bits = std::bit_cast<std::uint32_t>(f);
+    for (int i = 0; i < 4; ++i) {
+        out[little_endian ? i : 3 - i] = static_cast<std::uint8_t>(bits >> (8 * i));
+    }
+}
+
+float get_float(const std::uint8_t* in, bool little_endian) {
+    std::uint32_t bits = 0;
+    for (int i = 0; i < 4; ++i) {
+        bits |= static_cast<std::uint32_t>(in[little_endian ? i : 3 - i]) << (8 * i);
+    }
+    return std::bit_cast<float>(bits);
+}
+
+// Reads the PFM header: "PF", width, height and scale, separated by whitespace (any run of
+// it; Netpbm writers use newlines, some use spaces), then exactly one whitespace byte before
+// the pixels.
+class PfmHeaderReader {
+  public:
+    explicit PfmHeaderReader(std::string_view bytes) : bytes_(bytes) {}
+
+    std::size_t position() const { return pos_; }
+
+    bool skip_whitespace() {
+        const std::size_t start = pos_;
+        while (pos_ < bytes_.size() && is_space(bytes_[pos_])) {
+            ++pos_;
+        }
+        return pos_ > start;
+    }
+
+    // The next run of non-whitespace characters (at most 64, which is plenty for a number).
+    std::string_view token() {
+        const std::size_t start = pos_;
+        while (pos_ < bytes_.size() && !is_space(bytes_[pos_]) && pos_ - start < 64) {
+            ++pos_;
+        }
+        return bytes_.substr(start, pos_ - start);
+    }
+
+    bool at_space() const { return pos_ < bytes_.size() && is_space(bytes_[pos_]); }
+    char peek(std::size_t ahead = 0) const {
+        return pos_ + ahead < bytes_.size() ? bytes_[pos_ + ahead] : '\0';
+    }
+    void advance() { ++pos_; }
+
+  private:
+    static bool is_space(char c) {
+        return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+    }
+
+    std::string_view bytes_;
+    std::size_t pos_ = 0;
+};
+
+// A positive decimal size, or 0 if the token is not one.
+long long parse_size(std::string_view token) {
+    long long value = 0;
+    const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
+    if (ec != std::errc() || end != token.data() + token.size() || value <= 0) return 0;
+    return value;
+}
+
+// The largest side and pixel count decode_pfm accepts: far beyond any render, small enough
+// that width * height * 12 bytes cannot overflow.
+constexpr long long kMaxPfmSide = 1 << 20;
+constexpr long long kMaxPfmPixels = 1LL << 28;
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_png(const Image& image, Transfer transfer) {
+    const int width = image.width();
+    const int height = image.height();
+    if (width == 0 || height == 0) throw std::invalid_argument("encode_png: empty image");
+    // stb indexes its filter buffer with int: (3 * width + 1) * height must fit.
+    if ((3LL * width + 1) * height > INT_MAX) {
+        throw std::length_error("encode_png: image too large for PNG encoding");
+    }
+    const std::vector<std::uint8_t> rgb = to_8bit(image, transfer);
+    std::vector<std::uint8_t> png;
+    if (stbi_write_png_to_func(append_bytes, &png, width, height, 3, rgb.data(), width * 3) == 0) {
+        throw std::bad_alloc();  // stb fails only when an allocation fails
+    }
+    return png;
+}
+
+std::vector<std::uint8_t> encode_pfm(const Image& image) {
+    const std::string header =
+        "PF\n" + std::to_string(image.width()) + " " + std::to_string(image.height()) + "\n-1.0\n";
+    const std::size_t row_floats = static_cast<std::size_t>(image.width()) * 3;
+    std::vector<std::uint8_t> out(header.size() + image.pixel_count() * 3 * 4);
+    std::memcpy(out.data(), header.data(), header.size());
+    std::uint8_t* p = out.data() + header.size();
+    for (int y = image.height() - 1; y >= 0; --y) {
+        const float* row = image.data() + static_cast<std::size_t>(y) * row_floats;
+        for (std::size_t i = 0; i < row_floats; ++i, p += 4) {
+            put_float(p, row[i], true);
+        }
+    }
+    return out;
+}
+
+std::vector<std::uint8_t> encode(const Image& image, ImageFormat format, Transfer transfer) {
+    switch (format) {
+        case ImageFormat::png:
+            return encode_png(image, transfer);
+        case ImageFormat::pfm:
+            return encode_pfm(image);
+    }
+    throw std::invalid_argument("encode: unknown image format");
+}
+
+Expected<Image, std::string> decode_pfm(std::string_view bytes) {
+    auto fail = [](std::string why) { return Unexpected{"PFM: " + std::move(why)}; };
+
+    PfmHeaderReader in(bytes);
+    const std::string_view magic = in.token();
+    if (magic == "Pf") return fail("grayscale (\"Pf\") is not supported, only RGB (\"PF\")");
+    if (magic != "PF") return fail("not a PFM file (it does not start with \"PF\")");
+
+    if (!in.skip_whitespace()) return fail("expected whitespace after \"PF\"");
+    const std::string_view width_token = in.token();
+    const long long width = parse_size(width_token);
+    if (width == 0) return fail("bad width \"" + std::string(width_token) + "\"");
+    if (!in.skip_whitespace()) return fail("expected whitespace after the width");
+    const std::string_view height_token = in.token();
+    const long long height = parse_size(height_token);
+    if (height == 0) return fail("bad height \"" + std::string(height_token) + "\"");
+    if (width > kMaxPfmSide || height > kMaxPfmSide || width * height > kMaxPfmPixels) {
+        return fail("image too large (" + std::to_string(width) + "x" + std::to_string(height) +
+                    ")");
+    }
+    if (!in.skip_whitespace()) return fail("expected whitespace after the height");
+    const std::string_view scale_token = in.token();
+    double scale = 0;
+    const auto [end, ec] =
+        std::from_chars(scale_token.data(), scale_token.data() + scale_token.size(), scale);
+    if (ec != std::errc() || end != scale_token.data() + scale_token.size() ||
+        !std::isfinite(scale) || scale == 0) {
+        return fail("bad scale \"" + std::string(scale_token) + "\" (a nonzero number)");
+    }
+    // The scale's sign gives the byte order; its magnitude is ignored (we write -1.0).
+    const bool little_endian = scale < 0;
+
+    // Exactly one whitespace byte ends the header: the pixels may start with a byte that
+    // looks like whitespace. A "\r\n" (a header written in text mode on Windows) is taken
+    // as one when the data size says so.
+    if (!in.at_space()) return fail("expected whitespace after the scale");
+    const std::size_t data_bytes = static_cast<std::size_t>(width * height) * 12;
+    if (in.peek() == '\r' && in.peek(1) == '\n' && bytes.size() - in.position() == data_bytes + 2) {
+        in.advance();
+    }
+    in.advance();
+    const std::size_t available = bytes.size() - in.position();
+    if (available < data_bytes) {
+        return fail("truncated: " + std::to_string(data_bytes) + " bytes of pixels expected, " +
+                    std::to_string(available) + " found");
+    }
+    if (available > data_bytes) {
+        return fail(std::to_string(available - data_bytes) + " bytes after the pixels");
+    }
+
+    Image image(static_cast<int>(width), static_cast<int>(height));
+    const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data() + in.position());
+    const std::size_t row_floats = static_cast<std::size_t>(width) * 3;
+    for (long long y = height - 1; y >= 0; --y) {
+        float* row = image.data() + static_cast<std::size_t>(y) * row_floats;
+        for (std::size_t i = 0; i < row_floats; ++i, p += 4) {
+            row[i] = get_float(p, little_endian);
+        }
+    }
+    return image;
+}
+
+}  // namespace tessera

@@ -1,0 +1,136 @@
+#include "sampler.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
+#include "hash.h"
+
+namespace tessera::detail {
+namespace {
+
+constexpr double kTwoToMinus32 = 1.0 / 4294967296.0;
+
+// Rounding can carry a sum of fractions up to 1.0; the unit square is half-open.
+Point2 in_unit_square(double x, double y) {
+    constexpr double kBelowOne = 0x1.fffffffffffffp-1;
+    return {std::min(x, kBelowOne), std::min(y, kBelowOne)};
+}
+
+// A bijection of [0, 2^k) for the mask w = 2^k - 1: each step keeps the low k bits a function
+// of the low k bits alone, and is invertible on them (xor, odd multiply, masked xorshift).
+std::uint32_t mix_masked(std::uint32_t i, std::uint32_t w, std::uint64_t key) {
+    const auto k0 = static_cast<std::uint32_t>(key);
+    const auto k1 = static_cast<std::uint32_t>(key >> 32);
+    i ^= k0;
+    i *= 0x9e3779b1u;
+    i ^= (i & w) >> 3;
+    i += k1;
+    i *= 0x85ebca77u | 1u;
+    i ^= (i & w) >> 7;
+    i ^= k1 >> 5;
+    i *= (k0 >> 1) | 1u;
+    i ^= (i & w) >> 2;
+    i *= 0xc2b2ae3du;
+    i ^= (i & w) >> 11;
+    return i & w;
+}
+
+std::uint32_t reverse_bits(std::uint32_t x) {
+    x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+    x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+    x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+    x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+    return (x >> 16) | (x << 16);
+}
+
+// A permutation of 32-bit words in which every output bit depends only on the input bits at
+// or below it (Laine and Karras 2011): on bit-reversed fractions it is an Owen scramble.
+std::uint32_t laine_karras(std::uint32_t x, std::uint64_t key) {
+    const auto k0 = static_cast<std::uint32_t>(key);
+    const auto k1 = static_cast<std::uint32_t>(key >> 32);
+    x += k0;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x *= k1 | 1u;
+    x ^= x * 0x8d22f6e6u;
+    x += k1 >> 3;
+    x ^= x * 0x3d20adeau;
+    return x;
+}
+
+Point2 sample_random(std::uint64_t pattern, std::uint32_t index) {
+    return {to_unit(hash(pattern, index, 0)), to_unit(hash(pattern, index, 1))};
+}
+
+Point2 sample_cmj(std::uint64_t pattern, std::uint32_t index, std::uint32_t count) {
+    const auto m = static_cast<std::uint32_t>(std::ceil(std::sqrt(static_cast<double>(count))));
+    const std::uint32_t n = (count + m - 1) / m;
+    const std::uint32_t column = index % m;
+    const std::uint32_t row = index / m;
+    // The fine position inside a cell comes from a permutation of the other axis, so that
+    // the points are also stratified in each axis alone.
+    const std::uint32_t sx = permute(column, m, hash(pattern, 1));
+    const std::uint32_t sy = permute(row, n, hash(pattern, 2));
+    const double jx = to_unit(hash(pattern, 3, index));
+    const double jy = to_unit(hash(pattern, 4, index));
+    return in_unit_square((column + (sy + jx) / n) / m, (row + (sx + jy) / m) / n);
+}
+
+Point2 sample_sobol(std::uint64_t pattern, std::uint32_t index) {
+    const std::uint32_t i = owen_scramble(index, hash(pattern, 1));
+    const std::uint32_t x = owen_scramble(sobol_dim0(i), hash(pattern, 2));
+    const std::uint32_t y = owen_scramble(sobol_dim1(i), hash(pattern, 3));
+    // 32 bits of the fraction, then a jitter inside the last 2^-32 cell, so that the points
+    // fill the square rather than a fixed-point lattice.
+    const double dx = to_unit(hash(pattern, 4, index)) * kTwoToMinus32;
+    const double dy = to_unit(hash(pattern, 5, index)) * kTwoToMinus32;
+    return in_unit_square(x * kTwoToMinus32 + dx, y * kTwoToMinus32 + dy);
+}
+
+}  // namespace
+
+std::uint32_t permute(std::uint32_t i, std::uint32_t n, std::uint64_t key) {
+    if (n <= 1) return 0;
+    const std::uint32_t w = std::bit_ceil(n) - 1;
+    // Cycle-walking: a bijection of [0, 2^k) restricted to [0, n) by walking past the values
+    // outside it; it ends because the cycle through i holds i itself.
+    do {
+        i = mix_masked(i, w, key);
+    } while (i >= n);
+    return i;
+}
+
+std::uint32_t owen_scramble(std::uint32_t x, std::uint64_t key) {
+    return reverse_bits(laine_karras(reverse_bits(x), key));
+}
+
+std::uint32_t sobol_dim0(std::uint32_t i) {
+    return reverse_bits(i);
+}
+
+std::uint32_t sobol_dim1(std::uint32_t i) {
+    // Direction numbers of the second dimension (primitive polynomial x + 1):
+    // v_1 = 1/2, v_k = v_{k-1} xor v_{k-1} / 2.
+    std::uint32_t x = 0;
+    for (std::uint32_t v = 1u << 31; i != 0; i >>= 1, v ^= v >> 1) {
+        if (i & 1u) x ^= v;
+    }
+    return x;
+}
+
+Point2 sample_2d(SamplerKind kind, std::uint64_t pattern, std::uint32_t index,
+                 std::uint32_t count) {
+    switch (kind) {
+        case SamplerKind::random:
+            return sample_random(pattern, index);
+        case SamplerKind::stratified:
+            return sample_cmj(pattern, index, count);
+        case SamplerKind::sobol:
+            return sample_sobol(pattern, index);
+    }
+    return sample_random(pattern, index);
+}
+
+}  // namespace tessera::detail

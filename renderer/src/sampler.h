@@ -1,0 +1,32 @@
+// Sample placement: n points in the unit square for pixel and area-light sampling, by the
+// scene's sampler kind. A pattern is named by a 64-bit key (from seed, pixel, sample index and
+// dimension), so the same key always gives the same points.
+#pragma once
+
+#include <cstdint>
+
+#include "tessera/scene.h"
+
+namespace tessera::detail {
+
+struct Point2 {
+    double x = 0, y = 0;  // in [0, 1)
+};
+
+// Point `index` (< count) of the `count`-point pattern `pattern`:
+// - random: independent uniform points;
+// - stratified: correlated multi-jittered (Kensler 2013): one point per cell of an m x n grid
+//   (m * n >= count) and, when count = m * n, one per row and column of the fine grid too;
+// - sobol: the first two Sobol' dimensions, Owen-scrambled by hashing (Burley 2020), with a
+//   scrambled index so every pattern is a different net of the sequence.
+Point2 sample_2d(SamplerKind kind, std::uint64_t pattern, std::uint32_t index, std::uint32_t count);
+
+// Exposed for tests: a bijection of [0, n), chosen by `key`.
+std::uint32_t permute(std::uint32_t i, std::uint32_t n, std::uint64_t key);
+// Exposed for tests: nested uniform (Owen) scrambling of a 32-bit binary fraction.
+std::uint32_t owen_scramble(std::uint32_t x, std::uint64_t key);
+// Exposed for tests: the i-th point of the Sobol' sequence, dimensions 0 and 1, as fixed point.
+std::uint32_t sobol_dim0(std::uint32_t i);
+std::uint32_t sobol_dim1(std::uint32_t i);
+
+}  // namespace tessera::detail

@@ -1,0 +1,113 @@
+#include "shading.h"
+
+#include <cmath>
+
+#include "hash.h"
+#include "intersect.h"
+#include "pattern.h"
+#include "portable_math.h"
+#include "sampler.h"
+
+namespace tessera::detail {
+namespace {
+
+// Branch labels for the keys of child rays and light sample patterns.
+enum : std::uint64_t { kReflected = 1, kRefracted = 2, kLightBase = 16 };
+
+}  // namespace
+
+Color Tracer::trace_camera(const Ray& ray, std::uint64_t key) {
+    ++stats_.camera_rays;
+    Hit hit;
+    if (!closest_hit(world_, ray, hit)) return world_.settings.background;
+    ++stats_.camera_hits;
+    return shade(ray, surface_at(world_, ray, hit), 0, 1.0, key);
+}
+
+Color Tracer::trace(const Ray& ray, int depth, double weight, std::uint64_t key) {
+    Hit hit;
+    if (!closest_hit(world_, ray, hit)) return world_.settings.background;
+    return shade(ray, surface_at(world_, ray, hit), depth, weight, key);
+}
+
+Color Tracer::shade(const Ray& ray, const Surface& s, int depth, double weight, std::uint64_t key) {
+    const Material& m = world_.materials[s.material];
+    const Color c = surface_color(m, s.point);
+    // The ray meets the back of the surface: the inside of a sphere, the clockwise side of a
+    // polygon or triangle. Normals are turned toward the ray for shading.
+    const bool from_back = dot(ray.dir, s.normal) > 0;
+    const Vec3 facing = from_back ? -s.normal : s.normal;
+    Vec3 n = from_back ? -s.shading_normal : s.shading_normal;
+    const Vec3 view = -ray.dir;
+
+    Color color = world_.ambient * c;
+    if (m.diffuse > 0 || m.specular > 0) color += direct(s, n, view, m, c, key);
+    if (depth >= world_.settings.max_depth) return color;
+
+    // An interpolated normal can face away from the viewer at a grazing silhouette; the
+    // mirror and refraction directions then come from the geometric normal.
+    if (dot(n, view) <= 0) n = facing;
+    const double cos_i = dot(n, view);
+    const double min_weight = world_.settings.min_weight;
+    double reflectivity = m.reflectivity;
+    if (m.transparency > 0) {
+        // Snell's law with the ratio of the indices; leaving an object means going into 1.
+        const double eta = from_back ? m.ior : 1.0 / m.ior;
+        const double k = 1 - eta * eta * (1 - cos_i * cos_i);
+        if (k < 0) {
+            reflectivity += m.transparency;  // total internal reflection keeps the energy
+        } else if (weight * m.transparency >= min_weight) {
+            const Vec3 dir = normalize(eta * ray.dir + (eta * cos_i - std::sqrt(k)) * n);
+            ++stats_.refraction_rays;
+            color += m.transparency * trace({offset_origin(s, dir), dir}, depth + 1,
+                                            weight * m.transparency, hash(key, kRefracted));
+        }
+    }
+    if (reflectivity > 0 && weight * reflectivity >= min_weight) {
+        const Vec3 dir = normalize(ray.dir + 2 * cos_i * n);
+        ++stats_.reflection_rays;
+        color += reflectivity * trace({offset_origin(s, dir), dir}, depth + 1,
+                                      weight * reflectivity, hash(key, kReflected));
+    }
+    return color;
+}
+
+Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Material& m,
+                     const Color& c, std::uint64_t key) {
+    Color sum;
+    const SamplerKind sampler = world_.settings.sampler;
+    for (std::size_t li = 0; li < world_.lights.size(); ++li) {
+        const LightSource& light = world_.lights[li];
+        const std::uint64_t pattern = hash(key, kLightBase + li);
+        for (std::uint32_t k = 0; k < light.samples; ++k) {
+            Vec3 target = light.position;
+            if (light.area) {
+                const Point2 uv = sample_2d(sampler, pattern, k, light.samples);
+                target = light.position + uv.x * light.edge_u + uv.y * light.edge_v;
+            }
+            const Vec3 to_light = target - s.point;
+            const double distance = length(to_light);
+            if (!(distance > 0)) continue;
+            const Vec3 l = to_light / distance;
+            const double n_dot_l = dot(n, l);
+            if (n_dot_l <= 0) continue;  // the light is behind the surface: no shadow ray
+            const Vec3 origin = offset_origin(s, l);
+            ++stats_.shadow_rays;
+            const Color shadow = transmittance(world_, {origin, l}, length(target - origin));
+            if (max_component(shadow) <= 0) continue;
+            Color term = m.diffuse * n_dot_l * c;
+            if (m.specular > 0) {
+                const Vec3 r = 2 * n_dot_l * n - l;  // l mirrored about n
+                const double r_dot_v = dot(r, view);
+                if (r_dot_v > 0) {
+                    const double highlight = m.specular * portable_pow(r_dot_v, m.shininess);
+                    term += Color{highlight, highlight, highlight};
+                }
+            }
+            sum += shadow * light.power * term;
+        }
+    }
+    return sum;
+}
+
+}  // namespace tessera::detail

@@ -1,0 +1,36 @@
+// The classic recursive model (docs/scene-format.md, "Shading"): ambient, Lambert and Phong
+// terms per light sample with shadow factors, then mirror reflection and refraction to
+// max_depth, each child ray only when its weight is at least min_weight.
+#pragma once
+
+#include <cstdint>
+
+#include "ray.h"
+#include "surface.h"
+#include "tessera/render.h"
+#include "world_data.h"
+
+namespace tessera::detail {
+
+class Tracer {
+  public:
+    // Counts every ray it traces into `stats`.
+    Tracer(const WorldData& world, RenderStats& stats) : world_(world), stats_(stats) {}
+
+    // Colour seen along a camera ray. `key` names the ray's random choices; it comes from the
+    // seed, the pixel and the sample index, and each child ray derives its own from it.
+    Color trace_camera(const Ray& ray, std::uint64_t key);
+
+  private:
+    Color trace(const Ray& ray, int depth, double weight, std::uint64_t key);
+    Color shade(const Ray& ray, const Surface& surface, int depth, double weight,
+                std::uint64_t key);
+    // Sum over light samples of S * E * (diffuse * C * N.L + specular * (R.V)^shininess).
+    Color direct(const Surface& surface, const Vec3& normal, const Vec3& view,
+                 const Material& material, const Color& color, std::uint64_t key);
+
+    const WorldData& world_;
+    RenderStats& stats_;
+};
+
+}  // namespace tessera::detail

@@ -1,0 +1,39 @@
+// The surface at a ray's closest hit, and where rays that leave it start.
+#pragma once
+
+#include <cstdint>
+
+#include "float_bounds.h"
+#include "tessera/vec3.h"
+
+namespace tessera::detail {
+
+struct Surface {
+    Vec3 point;
+    Vec3 error;   // bound on the absolute error of each coordinate of `point`
+    Vec3 normal;  // unit geometric normal, toward the primitive's front (outward for spheres)
+    Vec3 shading_normal;  // unit, interpolated from vertex normals, same side as `normal`
+    std::uint32_t material = 0;
+};
+
+// Origin for a ray that leaves the surface in direction `dir`: the point pushed along the
+// geometric normal, to the side `dir` goes, just past its error bound, then one ulp further
+// on every moved coordinate. The offset scales with the coordinates' magnitude instead of a
+// fixed epsilon, so there is neither acne far from the origin nor a light leak or a lost
+// contact shadow at small scale (the bounded-error method of pbrt-v4, section 6.8.6).
+inline Vec3 offset_origin(const Surface& s, const Vec3& dir) {
+    const double distance = dot(abs(s.normal), s.error);
+    Vec3 offset = s.normal * distance;
+    if (dot(dir, s.normal) < 0) offset = -offset;
+    Vec3 origin = s.point + offset;
+    for (int i = 0; i < 3; ++i) {
+        if (offset[i] > 0) {
+            origin[i] = next_up(origin[i]);
+        } else if (offset[i] < 0) {
+            origin[i] = next_down(origin[i]);
+        }
+    }
+    return origin;
+}
+
+}  // namespace tessera::detail

@@ -1,0 +1,77 @@
+// What a World holds: the scene flattened into arrays the tracer reads, in BVH order.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "bvh.h"
+#include "camera.h"
+#include "plane_shape.h"
+#include "polygon_shape.h"
+#include "sphere_shape.h"
+#include "tessera/scene.h"
+#include "tessera/world.h"
+#include "triangle_shape.h"
+
+namespace tessera::detail {
+
+// A BVH item: the kind of primitive in the top two bits, its index in that kind's array below.
+enum class PrimKind : std::uint32_t { triangle = 0, sphere = 1, polygon = 2 };
+struct PrimRef {
+    static constexpr std::uint32_t kIndexBits = 30;
+    static constexpr std::uint32_t kIndexMask = (1u << kIndexBits) - 1;
+    std::uint32_t bits;
+
+    static PrimRef make(PrimKind kind, std::uint32_t index) {
+        return {static_cast<std::uint32_t>(kind) << kIndexBits | index};
+    }
+    PrimKind kind() const { return static_cast<PrimKind>(bits >> kIndexBits); }
+    std::uint32_t index() const { return bits & kIndexMask; }
+};
+
+inline constexpr std::uint32_t kNoNormals = 0xffffffffu;
+
+// Per triangle, what shading needs but the intersection test does not (kept apart, so the
+// triangles the traversal reads stay dense).
+struct TriangleInfo {
+    std::uint32_t material;
+    std::uint32_t normals;  // index into WorldData::vertex_normals, or kNoNormals
+    std::uint32_t object;   // index of the scene object it came from
+};
+
+struct LightSource {
+    bool area = false;
+    Vec3 position;  // point light; for an area light its corner
+    Vec3 edge_u, edge_v;
+    Color power;  // colour * intensity / samples: what each shadow ray carries
+    std::uint32_t samples = 1;
+};
+
+struct WorldData {
+    ImageSpec image;
+    Camera camera;
+    RenderSettings settings;
+    Color ambient;
+
+    std::vector<Material> materials;  // index 0 is the default material
+    std::vector<LightSource> lights;
+
+    std::vector<TriangleShape> triangles;
+    std::vector<TriangleInfo> triangle_info;
+    std::vector<std::array<Vec3, 3>> vertex_normals;  // unit, per corner
+    std::vector<SphereShape> spheres;
+    std::vector<std::uint32_t> sphere_material;
+    std::vector<PolygonShape> polygons;
+    std::vector<std::uint32_t> polygon_material;
+    std::vector<Point2D> polygon_vertices;
+    std::vector<PlaneShape> planes;  // not in the BVH: unbounded, tested directly
+    std::vector<std::uint32_t> plane_material;
+
+    Bvh bvh;
+    std::vector<PrimRef> items;  // BVH item i is items[i]
+
+    WorldInfo info;
+};
+
+}  // namespace tessera::detail

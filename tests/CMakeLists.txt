@@ -1,0 +1,43 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per component; each test is its own ctest entry (gtest_discover_tests).
+add_executable(renderer_tests
+    renderer/bvh_test.cpp
+    renderer/camera_test.cpp
+    renderer/determinism_test.cpp
+    renderer/image_io_test.cpp
+    renderer/image_test.cpp
+    renderer/intersection_test.cpp
+    renderer/obj_reader_test.cpp
+    renderer/portable_math_test.cpp
+    renderer/sampler_test.cpp
+    renderer/scene_json_test.cpp
+    renderer/scenes_test.cpp
+    renderer/shading_test.cpp
+    renderer/tiles_test.cpp
+    renderer/validate_test.cpp
+    renderer/world_test.cpp
+)
+target_include_directories(renderer_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer/src)
+target_link_libraries(renderer_tests PRIVATE tessera::renderer GTest::gtest_main tessera_warnings tessera_fp)
+target_compile_definitions(renderer_tests PRIVATE
+    TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    TESSERA_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+gtest_discover_tests(renderer_tests DISCOVERY_TIMEOUT 60)
+
+# Each public header compiles on its own: one translation unit per header.
+file(GLOB tessera_public_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/renderer/include/tessera/*.h)
+set(header_tus)
+foreach(header ${tessera_public_headers})
+    get_filename_component(name ${header} NAME_WE)
+    set(tu ${CMAKE_CURRENT_BINARY_DIR}/headers/${name}_alone.cpp)
+    file(WRITE ${tu} "#include \"tessera/${name}.h\"\n#include \"tessera/${name}.h\"\n")
+    list(APPEND header_tus ${tu})
+endforeach()
+add_library(tessera_headers_alone OBJECT ${header_tus})
+target_link_libraries(tessera_headers_alone PRIVATE tessera::renderer tessera_warnings)
+
+# The command line, driven as a user drives it.
+add_test(NAME cli COMMAND ${CMAKE_COMMAND} -E env TESSERA=$<TARGET_FILE:tessera>
+         SCENES=${PROJECT_SOURCE_DIR}/scenes bash ${CMAKE_CURRENT_SOURCE_DIR}/client/cli_test.sh)

@@ -1,0 +1,252 @@
+// Ray-primitive tests: hits, misses by a hair, edges and vertices, parallel rays, rays that
+// start on a surface or inside it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "intersect.h"
+#include "plane_shape.h"
+#include "polygon_shape.h"
+#include "sphere_shape.h"
+#include "tessera/world.h"
+#include "triangle_shape.h"
+
+namespace tessera::detail {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Ray ray_to(const Vec3& origin, const Vec3& target) {
+    return {origin, normalize(target - origin)};
+}
+
+bool hits_triangle(const TriangleShape& tri, const Ray& r, TriangleHit* out = nullptr) {
+    TriangleHit h;
+    const bool hit = intersect_triangle(tri, TraversalRay(r), kInf, h);
+    if (out) *out = h;
+    return hit;
+}
+
+TEST(Intersection, SphereFromOutsideGivesBothRoots) {
+    double t0, t1;
+    ASSERT_TRUE(sphere_roots({{0, 0, 0}, 1}, {0, 0, -5}, {0, 0, 1}, t0, t1));
+    EXPECT_DOUBLE_EQ(t0, 4);
+    EXPECT_DOUBLE_EQ(t1, 6);
+}
+
+TEST(Intersection, SphereFromInsideHasOneRootAhead) {
+    double t0, t1;
+    ASSERT_TRUE(sphere_roots({{1, 2, 3}, 2}, {1, 2, 3}, {0, 1, 0}, t0, t1));
+    EXPECT_DOUBLE_EQ(t0, -2);
+    EXPECT_DOUBLE_EQ(t1, 2);
+}
+
+TEST(Intersection, SphereMissedByAHair) {
+    double t0, t1;
+    const SphereShape s{{0, 0, 0}, 1};
+    // A ray parallel to z at x = 1 + 1e-12 passes outside; at 1 - 1e-12 it cuts the sphere.
+    EXPECT_FALSE(sphere_roots(s, {1 + 1e-12, 0, -5}, {0, 0, 1}, t0, t1));
+    ASSERT_TRUE(sphere_roots(s, {1 - 1e-12, 0, -5}, {0, 0, 1}, t0, t1));
+    EXPECT_NEAR(t0, 5, 1e-5);
+    EXPECT_NEAR(t1, 5, 1e-5);
+}
+
+TEST(Intersection, SphereFarAndSmallKeepsItsDigits) {
+    // A unit sphere 1e9 away: the textbook discriminant would be rounding noise here.
+    double t0, t1;
+    ASSERT_TRUE(sphere_roots({{0, 0, 1e9}, 1}, {0, 0.5, 0}, {0, 0, 1}, t0, t1));
+    const double half_chord = std::sqrt(1 - 0.25);
+    EXPECT_NEAR(t0, 1e9 - half_chord, 1e-6);
+    EXPECT_NEAR(t1, 1e9 + half_chord, 1e-6);
+    EXPECT_FALSE(sphere_roots({{0, 0, 1e9}, 1}, {0, 1.0000001, 0}, {0, 0, 1}, t0, t1));
+}
+
+TEST(Intersection, PlaneParallelRayMisses) {
+    double t;
+    const PlaneShape p{{0, 0, 0}, {0, 1, 0}};
+    EXPECT_FALSE(plane_hit(p, {0, 1, 0}, {1, 0, 0}, t));
+    EXPECT_FALSE(plane_hit(p, {0, 0, 0}, {0, 0, 1}, t));  // lying in the plane
+    ASSERT_TRUE(plane_hit(p, {0, 2, 0}, {0, -1, 0}, t));
+    EXPECT_DOUBLE_EQ(t, 2);
+}
+
+TEST(Intersection, SnapToPlaneIsExactForAxisAlignedPlanes) {
+    const Vec3 p = snap_to_plane({0.3, 1e-17, -7.25}, {0, 0, 0}, {0, 1, 0});
+    EXPECT_EQ(p.y, 0.0);
+    EXPECT_EQ(p.x, 0.3);
+    EXPECT_EQ(p.z, -7.25);
+}
+
+TEST(Intersection, TriangleInteriorHitHasBarycentrics) {
+    const TriangleShape tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    TriangleHit h;
+    ASSERT_TRUE(hits_triangle(tri, {{0.25, 0.5, -2}, {0, 0, 1}}, &h));
+    EXPECT_DOUBLE_EQ(h.t, 2);
+    EXPECT_NEAR(h.b0, 0.25, 1e-15);
+    EXPECT_NEAR(h.b1, 0.25, 1e-15);
+    EXPECT_NEAR(h.b2, 0.5, 1e-15);
+}
+
+TEST(Intersection, TriangleHitFromEitherSide) {
+    const TriangleShape tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    EXPECT_TRUE(hits_triangle(tri, {{0.2, 0.2, -1}, {0, 0, 1}}));
+    EXPECT_TRUE(hits_triangle(tri, {{0.2, 0.2, 1}, {0, 0, -1}}));
+}
+
+TEST(Intersection, TriangleMissedByAHair) {
+    const TriangleShape tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    EXPECT_FALSE(hits_triangle(tri, {{-1e-12, 0.5, -1}, {0, 0, 1}}));
+    EXPECT_TRUE(hits_triangle(tri, {{1e-12, 0.5, -1}, {0, 0, 1}}));
+    EXPECT_FALSE(hits_triangle(tri, {{0.5 + 1e-12, 0.5, -1}, {0, 0, 1}}));
+}
+
+TEST(Intersection, TriangleParallelRayMisses) {
+    const TriangleShape tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    EXPECT_FALSE(hits_triangle(tri, {{-1, 0.2, 0}, {1, 0, 0}}));
+    EXPECT_FALSE(hits_triangle(tri, {{-1, 0.2, 1e-9}, {1, 0, 0}}));
+}
+
+TEST(Intersection, TriangleBehindTheRayIsNotHit) {
+    const TriangleShape tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    EXPECT_FALSE(hits_triangle(tri, {{0.2, 0.2, 1}, {0, 0, 1}}));
+}
+
+TEST(Intersection, SharedEdgeAndVertexAreWatertight) {
+    // Two triangles sharing the edge (0,0,0)-(1,1,0), and a fan of four around (0,0,0).
+    const TriangleShape a{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
+    const TriangleShape b{{0, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    for (double s : {0.0, 1e-300, 0.1, 0.3, 0.5, 0.7, 0.999999}) {
+        const Ray r{{s, s, -1}, {0, 0, 1}};
+        EXPECT_TRUE(hits_triangle(a, r) || hits_triangle(b, r)) << "edge point " << s;
+    }
+    const TriangleShape fan[4] = {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}},
+                                  {{0, 0, 0}, {0, 1, 0}, {-1, 0, 0}},
+                                  {{0, 0, 0}, {-1, 0, 0}, {0, -1, 0}},
+                                  {{0, 0, 0}, {0, -1, 0}, {1, 0, 0}}};
+    // Rays through the shared vertex from many directions.
+    for (int i = 0; i < 100; ++i) {
+        const double a0 = i * 0.0628;
+        const Ray r = ray_to({std::cos(a0), std::sin(a0), -3}, {0, 0, 0});
+        int hits = 0;
+        for (const auto& t : fan)
+            hits += hits_triangle(t, r);
+        EXPECT_GE(hits, 1) << "direction " << i;
+    }
+}
+
+TEST(Intersection, RayStartingOnATriangleDoesNotHitIt) {
+    const TriangleShape tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    // Leaving the surface at a grazing angle, from a point exactly on it.
+    EXPECT_FALSE(hits_triangle(tri, {{0.3, 0.3, 0}, normalize(Vec3{1, 0, 1e-3})}));
+    EXPECT_FALSE(hits_triangle(tri, {{0.3, 0.3, 0}, normalize(Vec3{0, 1, -1e-3})}));
+}
+
+TEST(Intersection, ConcavePolygonNotch) {
+    // An arrow-shaped (concave) polygon: the notch at x in (0.5, 1), y near 0.5 is outside.
+    const Point2D p[] = {{0, 0}, {1, 0}, {0.5, 0.5}, {1, 1}, {0, 1}};
+    EXPECT_TRUE(point_in_polygon(p, 5, 0.25, 0.5));
+    EXPECT_FALSE(point_in_polygon(p, 5, 0.9, 0.5));
+    EXPECT_TRUE(point_in_polygon(p, 5, 0.9, 0.05));
+    EXPECT_TRUE(point_in_polygon(p, 5, 0.9, 0.95));
+    EXPECT_FALSE(point_in_polygon(p, 5, -0.01, 0.5));
+    EXPECT_FALSE(point_in_polygon(p, 5, 0.5, 1.01));
+}
+
+TEST(Intersection, PolygonVertexOnTheTestLineCountsOnce) {
+    // A diamond whose left and right vertices lie exactly on the line v = 0.
+    const Point2D p[] = {{0, -1}, {1, 0}, {0, 1}, {-1, 0}};
+    EXPECT_TRUE(point_in_polygon(p, 4, 0, 0));
+    EXPECT_FALSE(point_in_polygon(p, 4, -2, 0));
+    EXPECT_FALSE(point_in_polygon(p, 4, 2, 0));
+}
+
+Scene one_object_scene(Object o) {
+    Scene s;
+    s.objects.push_back(std::move(o));
+    return s;
+}
+
+TEST(Intersection, WorldFindsTheClosestOfSeveral) {
+    Scene s;
+    s.objects.push_back(Sphere{{0, 0, 10}, 1});
+    s.objects.push_back(Sphere{{0, 0, 5}, 1});
+    s.objects.push_back(Plane{{0, 0, 20}, {0, 0, -1}});
+    s.objects.push_back(Triangle{{Vec3{-1, -1, 3}, Vec3{1, -1, 3}, Vec3{0, 1, 3}}});
+    const World world(s);
+    Hit hit;
+    ASSERT_TRUE(closest_hit(world.data(), {{0, 0, 0}, {0, 0, 1}}, hit));
+    EXPECT_DOUBLE_EQ(hit.t, 3);
+    ASSERT_TRUE(closest_hit(world.data(), {{0, 0.9, 3.5}, {0, 0, 1}}, hit));
+    EXPECT_NEAR(hit.t, 5 - std::sqrt(1 - 0.81) - 3.5, 1e-12);
+    ASSERT_TRUE(closest_hit(world.data(), {{5, 0, 0}, {0, 0, 1}}, hit));
+    EXPECT_TRUE(hit.plane);
+    EXPECT_DOUBLE_EQ(hit.t, 20);
+    EXPECT_FALSE(closest_hit(world.data(), {{5, 0, 0}, {0, 0, -1}}, hit));
+}
+
+TEST(Intersection, SecondaryRaysLeaveTheSurfaceTheyStartOn) {
+    // From a hit on a sphere far from the origin, a ray out must not find the sphere again,
+    // and a ray in must find its far side, not its near one.
+    for (double offset : {0.0, 1e3, 1e6}) {
+        const Vec3 c{offset, offset, offset};
+        const World world(one_object_scene(Sphere{c, 1}));
+        const Ray camera{c + Vec3{0.3, 0.2, -5}, {0, 0, 1}};
+        Hit hit;
+        ASSERT_TRUE(closest_hit(world.data(), camera, hit));
+        const Surface s = surface_at(world.data(), camera, hit);
+        const Vec3 out = normalize(s.normal + Vec3{0.9, 0, 0});
+        EXPECT_FALSE(closest_hit(world.data(), {offset_origin(s, out), out}, hit)) << offset;
+        const Vec3 in = -s.normal;
+        ASSERT_TRUE(closest_hit(world.data(), {offset_origin(s, in), in}, hit)) << offset;
+        EXPECT_NEAR(hit.t, 2, 1e-9 * (1 + offset)) << offset;
+    }
+}
+
+TEST(Intersection, PolygonHitThroughTheWorld) {
+    const World world(one_object_scene(
+        tessera::Polygon{{{0, 0, 2}, {2, 0, 2}, {1, 1, 2}, {2, 2, 2}, {0, 2, 2}}}));
+    Hit hit;
+    EXPECT_TRUE(closest_hit(world.data(), {{0.5, 1, 0}, {0, 0, 1}}, hit));
+    EXPECT_DOUBLE_EQ(hit.t, 2);
+    EXPECT_FALSE(closest_hit(world.data(), {{1.8, 1, 0}, {0, 0, 1}}, hit));  // in the notch
+    EXPECT_FALSE(closest_hit(world.data(), {{0.5, 1, 3}, {0, 0, 1}}, hit));  // behind
+    EXPECT_FALSE(closest_hit(world.data(), {{0.5, 1, 2}, {1, 0, 0}}, hit));  // in its plane
+}
+
+TEST(Intersection, TransmittanceMultipliesEachCrossing) {
+    Scene s;
+    Material glass;
+    glass.transparency = 0.5;
+    glass.color = {1, 0.5, 1};
+    s.objects.push_back(Sphere{{0, 0, 5}, 1, glass});
+    s.objects.push_back(tessera::Polygon{{{-1, -1, 8}, {1, -1, 8}, {1, 1, 8}, {-1, 1, 8}}, glass});
+    const World world(s);
+    const Ray r{{0, 0, 0}, {0, 0, 1}};
+    const Color through_sphere = transmittance(world.data(), r, 7);
+    EXPECT_DOUBLE_EQ(through_sphere.x, 0.25);
+    EXPECT_DOUBLE_EQ(through_sphere.y, 0.0625);
+    const Color through_both = transmittance(world.data(), r, 10);
+    EXPECT_DOUBLE_EQ(through_both.x, 0.125);
+    EXPECT_DOUBLE_EQ(transmittance(world.data(), r, 3.9).x, 1.0);
+
+    Scene opaque;
+    opaque.objects.push_back(Sphere{{0, 0, 5}, 1});
+    EXPECT_EQ(transmittance(World(opaque).data(), r, 10), (Color{0, 0, 0}));
+}
+
+TEST(Intersection, TransmittanceCountsASharedEdgeOnce) {
+    Material glass;
+    glass.transparency = 0.5;
+    Mesh quad;
+    quad.positions = {{-1, -1, 2}, {1, -1, 2}, {1, 1, 2}, {-1, 1, 2}};
+    quad.triangles = {{0, 1, 2}, {0, 2, 3}};
+    quad.material = glass;
+    const World world(one_object_scene(quad));
+    // Along the diagonal both triangles report the crossing.
+    EXPECT_DOUBLE_EQ(transmittance(world.data(), {{0, 0, 0}, {0, 0, 1}}, 5).x, 0.5);
+    EXPECT_DOUBLE_EQ(transmittance(world.data(), {{0.5, -0.5, 0}, {0, 0, 1}}, 5).x, 0.5);
+}
+
+}  // namespace
+}  // namespace tessera::detail

@@ -1,0 +1,28 @@
+// Test helper: the example scenes of the repository, read and parsed.
+#pragma once
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tessera/scene_json.h"
+
+namespace tessera::testing {
+
+inline std::string read_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// The scene in scenes/NAME.json; fails the test if it does not parse.
+inline Scene example_scene(const std::string& name) {
+    auto parsed = parse_scene(read_file(std::string(TESSERA_SCENES_DIR) + "/" + name + ".json"));
+    EXPECT_TRUE(parsed.has_value()) << name << ": " << (parsed ? "" : parsed.error().message);
+    return parsed ? std::move(parsed).value() : Scene{};
+}
+
+}  // namespace tessera::testing
