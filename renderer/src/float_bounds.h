@@ -2,7 +2,9 @@
 // known to lie on one side of a surface despite rounding.
 #pragma once
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace tessera::detail {
@@ -15,11 +17,15 @@ constexpr double gamma(int n) {
     return (n * kUnitRoundoff) / (1 - n * kUnitRoundoff);
 }
 
+// The next double above / below a finite x, by stepping its bit pattern (inline: the
+// library's nextafter is a call, and this runs for every ray that leaves a surface).
 inline double next_up(double x) {
-    return std::nextafter(x, std::numeric_limits<double>::infinity());
+    if (x == 0) return std::numeric_limits<double>::denorm_min();  // from +0 and -0 alike
+    const auto bits = std::bit_cast<std::uint64_t>(x);
+    return std::bit_cast<double>(x > 0 ? bits + 1 : bits - 1);
 }
 inline double next_down(double x) {
-    return std::nextafter(x, -std::numeric_limits<double>::infinity());
+    return -next_up(-x);
 }
 
 }  // namespace tessera::detail

@@ -26,6 +26,12 @@ constexpr std::uint64_t hash(std::uint64_t key, std::uint64_t value, Rest... res
     return hash(hash(key, value), static_cast<std::uint64_t>(rest)...);
 }
 
+// Element i of the stream named by `key`: one finaliser per element (splitmix64's own
+// construction), where hash(key, i) would take two; for the many values of one pattern.
+constexpr std::uint64_t stream(std::uint64_t key, std::uint64_t i) {
+    return mix64(key + (i + 1) * 0x9e3779b97f4a7c15ull);
+}
+
 // A uniform double in [0, 1) from the top 53 bits of a hash.
 constexpr double to_unit(std::uint64_t h) {
     return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);

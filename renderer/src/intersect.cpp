@@ -27,6 +27,8 @@ bool sphere_hit(const SphereShape& s, const Ray& ray, double tmax, double& t) {
     return t > 0 && t < tmax;
 }
 
+constexpr std::uint32_t kNoObject = 0xffffffffu;
+
 // Crossings of one shadow ray, remembered per mesh so that a ray through the edge shared by
 // two triangles (which the watertight test reports in both) counts as one crossing.
 class CrossingLog {
@@ -59,7 +61,7 @@ bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
         double t;
         if (plane_hit(w.planes[i], ray.origin, ray.dir, t) && t > 0 && t < tmax) {
             tmax = t;
-            hit = {t, true, i};
+            hit = {t, PrimRef::make(PrimKind::plane, i)};
             found = true;
         }
     }
@@ -73,7 +75,7 @@ bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
                     TriangleHit th;
                     if (intersect_triangle(w.triangles[ref.index()], tray, t_max, th)) {
                         t_max = th.t;
-                        hit = {th.t, false, ref.bits, th.b0, th.b1, th.b2};
+                        hit = {th.t, ref, th.b0, th.b1, th.b2};
                         found = true;
                     }
                     break;
@@ -81,16 +83,18 @@ bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
                 case PrimKind::sphere:
                     if (sphere_hit(w.spheres[ref.index()], ray, t_max, t)) {
                         t_max = t;
-                        hit = {t, false, ref.bits};
+                        hit = {t, ref};
                         found = true;
                     }
                     break;
                 case PrimKind::polygon:
                     if (polygon_hit(w, w.polygons[ref.index()], ray, t_max, t)) {
                         t_max = t;
-                        hit = {t, false, ref.bits};
+                        hit = {t, ref};
                         found = true;
                     }
+                    break;
+                case PrimKind::plane:  // planes are not BVH items
                     break;
             }
         }
@@ -102,17 +106,16 @@ bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
 Surface surface_at(const WorldData& w, const Ray& ray, const Hit& hit) {
     Surface s;
     const Vec3 along = ray.origin + hit.t * ray.dir;
-    if (hit.plane) {
-        const PlaneShape& p = w.planes[hit.index];
-        s.point = snap_to_plane(along, p.point, p.normal);
-        s.error = gamma(kErrorTerms) * (abs(s.point) + abs(p.point));
-        s.normal = s.shading_normal = p.normal;
-        s.material = w.plane_material[hit.index];
-        return s;
-    }
-    const PrimRef ref{hit.index};
-    const std::uint32_t i = ref.index();
-    switch (ref.kind()) {
+    const std::uint32_t i = hit.prim.index();
+    switch (hit.prim.kind()) {
+        case PrimKind::plane: {
+            const PlaneShape& p = w.planes[i];
+            s.point = snap_to_plane(along, p.point, p.normal);
+            s.error = gamma(kErrorTerms) * (abs(s.point) + abs(p.point));
+            s.normal = s.shading_normal = p.normal;
+            s.material = w.plane_material[i];
+            break;
+        }
         case PrimKind::triangle: {
             const TriangleShape& t = w.triangles[i];
             const TriangleInfo& info = w.triangle_info[i];
@@ -153,62 +156,74 @@ Surface surface_at(const WorldData& w, const Ray& ray, const Hit& hit) {
     return s;
 }
 
-Color transmittance(const WorldData& w, const Ray& ray, double tmax) {
+namespace {
+
+// Calls cross(material, t, object) for every crossing of primitive `ref` by the ray in
+// (0, tmax), until it returns false; returns false if it did.
+template <class Cross>
+bool crossings(const WorldData& w, PrimRef ref, const Ray& ray, const TraversalRay& tray,
+               double tmax, Cross&& cross) {
+    const std::uint32_t k = ref.index();
+    double t;
+    switch (ref.kind()) {
+        case PrimKind::triangle: {
+            TriangleHit th;
+            if (!intersect_triangle(w.triangles[k], tray, tmax, th)) return true;
+            const TriangleInfo& info = w.triangle_info[k];
+            return cross(info.material, th.t, info.object);
+        }
+        case PrimKind::sphere: {
+            double t0, t1;
+            if (!sphere_roots(w.spheres[k], ray.origin, ray.dir, t0, t1)) return true;
+            const std::uint32_t m = w.sphere_material[k];
+            if (t0 > 0 && t0 < tmax && !cross(m, t0, kNoObject)) return false;
+            return !(t1 > 0 && t1 < tmax) || cross(m, t1, kNoObject);
+        }
+        case PrimKind::polygon:
+            return !polygon_hit(w, w.polygons[k], ray, tmax, t) ||
+                   cross(w.polygon_material[k], t, kNoObject);
+        case PrimKind::plane:
+            return !(plane_hit(w.planes[k], ray.origin, ray.dir, t) && t > 0 && t < tmax) ||
+                   cross(w.plane_material[k], t, kNoObject);
+    }
+    return true;
+}
+
+}  // namespace
+
+Color transmittance(const WorldData& w, const Ray& ray, double tmax, BlockerHint& hint) {
+    const TraversalRay tray(ray);
+    if (hint.valid) {
+        const bool clear = crossings(w, hint.blocker, ray, tray, tmax,
+                                     [](std::uint32_t, double, std::uint32_t) { return false; });
+        if (!clear) return {0, 0, 0};
+    }
     Color factor{1, 1, 1};
+    CrossingLog log;
+    PrimRef current{0};
     // Returns false once the light is fully blocked.
-    auto cross = [&](std::uint32_t material, double t) {
+    auto cross = [&](std::uint32_t material, double t, std::uint32_t object) {
         const Material& m = w.materials[material];
         if (m.transparency == 0) {
             factor = {0, 0, 0};
+            hint = {true, current};
             return false;
         }
+        if (object != kNoObject && log.seen(object, t)) return true;
         factor = factor * (m.transparency * surface_color(m, ray.origin + t * ray.dir));
         return max_component(factor) > 0;
     };
     for (std::uint32_t i = 0; i < w.planes.size(); ++i) {
-        double t;
-        if (plane_hit(w.planes[i], ray.origin, ray.dir, t) && t > 0 && t < tmax &&
-            !cross(w.plane_material[i], t)) {
-            return factor;
-        }
+        current = PrimRef::make(PrimKind::plane, i);
+        if (!crossings(w, current, ray, tray, tmax, cross)) return factor;
     }
-    const TraversalRay tray(ray);
-    CrossingLog log;
-    bool blocked = false;
     double t_limit = tmax;
     w.bvh.traverse(tray, t_limit, [&](std::uint32_t first, std::uint32_t count, double&) {
-        for (std::uint32_t i = first; i < first + count && !blocked; ++i) {
-            const PrimRef ref = w.items[i];
-            const std::uint32_t k = ref.index();
-            switch (ref.kind()) {
-                case PrimKind::triangle: {
-                    TriangleHit th;
-                    if (intersect_triangle(w.triangles[k], tray, tmax, th)) {
-                        const TriangleInfo& info = w.triangle_info[k];
-                        if (!log.seen(info.object, th.t)) blocked = !cross(info.material, th.t);
-                    }
-                    break;
-                }
-                case PrimKind::sphere: {
-                    double t0, t1;
-                    if (sphere_roots(w.spheres[k], ray.origin, ray.dir, t0, t1)) {
-                        if (t0 > 0 && t0 < tmax) blocked = !cross(w.sphere_material[k], t0);
-                        if (!blocked && t1 > 0 && t1 < tmax) {
-                            blocked = !cross(w.sphere_material[k], t1);
-                        }
-                    }
-                    break;
-                }
-                case PrimKind::polygon: {
-                    double t;
-                    if (polygon_hit(w, w.polygons[k], ray, tmax, t)) {
-                        blocked = !cross(w.polygon_material[k], t);
-                    }
-                    break;
-                }
-            }
+        for (std::uint32_t i = first; i < first + count; ++i) {
+            current = w.items[i];
+            if (!crossings(w, current, ray, tray, tmax, cross)) return true;
         }
-        return blocked;
+        return false;
     });
     return factor;
 }

@@ -12,8 +12,7 @@ namespace tessera::detail {
 
 struct Hit {
     double t = 0;
-    bool plane = false;             // planes are not BVH items
-    std::uint32_t index = 0;        // the plane's index, or the item's PrimRef bits
+    PrimRef prim{0};                // planes, too, which are not BVH items
     double b0 = 0, b1 = 0, b2 = 0;  // triangle barycentrics
 };
 
@@ -24,9 +23,17 @@ bool closest_hit(const WorldData& world, const Ray& ray, Hit& hit);
 // from origin + t * direction, whose error grows with the length of the ray).
 Surface surface_at(const WorldData& world, const Ray& ray, const Hit& hit);
 
+// An opaque primitive that blocked a recent shadow ray toward the same light: shadow rays from
+// nearby points are likely blocked by it too, and testing it first spares the traversal.
+// Only the speed depends on it: whichever opaque surface is found, the answer is 0.
+struct BlockerHint {
+    bool valid = false;
+    PrimRef blocker{0};
+};
+
 // The shadow factor of the scene format: what fraction of light travels from the ray's origin
 // to distance `tmax`. 0 behind an opaque surface; otherwise the product of transparency times
 // surface colour over every surface crossing on the way.
-Color transmittance(const WorldData& world, const Ray& ray, double tmax);
+Color transmittance(const WorldData& world, const Ray& ray, double tmax, BlockerHint& hint);
 
 }  // namespace tessera::detail

@@ -30,9 +30,9 @@ struct TraversalRay {
         kx = kz == 2 ? 0 : kz + 1;
         ky = kx == 2 ? 0 : kx + 1;
         if (dir[kz] < 0) std::swap(kx, ky);  // keep the winding, so the sign tests hold
-        sx = dir[kx] / dir[kz];
-        sy = dir[ky] / dir[kz];
-        sz = 1.0 / dir[kz];
+        sz = inv_dir[kz];
+        sx = dir[kx] * sz;
+        sy = dir[ky] * sz;
     }
 };
 

@@ -60,33 +60,61 @@ std::uint32_t laine_karras(std::uint32_t x, std::uint64_t key) {
     return x;
 }
 
-Point2 sample_random(std::uint64_t pattern, std::uint32_t index) {
-    return {to_unit(hash(pattern, index, 0)), to_unit(hash(pattern, index, 1))};
+// What a pattern's points share: derived from its key once, not once per point.
+struct PatternKeys {
+    std::uint64_t k[6];
+    std::uint32_t m = 1, n = 1;  // stratified: the m x n grid
+
+    PatternKeys(SamplerKind kind, std::uint64_t pattern, std::uint32_t count) {
+        for (int i = 0; i < 6; ++i)
+            k[i] = hash(pattern, i);
+        if (kind == SamplerKind::stratified) {
+            m = static_cast<std::uint32_t>(std::ceil(std::sqrt(static_cast<double>(count))));
+            n = (count + m - 1) / m;
+        }
+    }
+};
+
+Point2 sample_random(const PatternKeys& keys, std::uint32_t index) {
+    return {to_unit(stream(keys.k[0], index)), to_unit(stream(keys.k[1], index))};
 }
 
-Point2 sample_cmj(std::uint64_t pattern, std::uint32_t index, std::uint32_t count) {
-    const auto m = static_cast<std::uint32_t>(std::ceil(std::sqrt(static_cast<double>(count))));
-    const std::uint32_t n = (count + m - 1) / m;
-    const std::uint32_t column = index % m;
-    const std::uint32_t row = index / m;
-    // The fine position inside a cell comes from a permutation of the other axis, so that
-    // the points are also stratified in each axis alone.
-    const std::uint32_t sx = permute(column, m, hash(pattern, 1));
-    const std::uint32_t sy = permute(row, n, hash(pattern, 2));
-    const double jx = to_unit(hash(pattern, 3, index));
-    const double jy = to_unit(hash(pattern, 4, index));
-    return in_unit_square((column + (sy + jx) / n) / m, (row + (sx + jy) / m) / n);
+// Point `index` of the m x n grid, given the permuted column and row of its fine position:
+// the point lies in cell (column, row) and, inside it, at fine row sy of n and column sx of m,
+// so that the points are also stratified in each axis alone.
+Point2 cmj_point(const PatternKeys& keys, std::uint32_t index, std::uint32_t sx, std::uint32_t sy) {
+    const std::uint32_t m = keys.m, n = keys.n;
+    const double jx = to_unit(stream(keys.k[3], index));
+    const double jy = to_unit(stream(keys.k[4], index));
+    return in_unit_square((index % m + (sy + jx) / n) / m, (index / m + (sx + jy) / m) / n);
 }
 
-Point2 sample_sobol(std::uint64_t pattern, std::uint32_t index) {
-    const std::uint32_t i = owen_scramble(index, hash(pattern, 1));
-    const std::uint32_t x = owen_scramble(sobol_dim0(i), hash(pattern, 2));
-    const std::uint32_t y = owen_scramble(sobol_dim1(i), hash(pattern, 3));
+Point2 sample_cmj(const PatternKeys& keys, std::uint32_t index) {
+    return cmj_point(keys, index, permute(index % keys.m, keys.m, keys.k[1]),
+                     permute(index / keys.m, keys.n, keys.k[2]));
+}
+
+Point2 sample_sobol(const PatternKeys& keys, std::uint32_t index) {
+    const std::uint32_t i = owen_scramble(index, keys.k[1]);
+    const std::uint32_t x = owen_scramble(sobol_dim0(i), keys.k[2]);
+    const std::uint32_t y = owen_scramble(sobol_dim1(i), keys.k[3]);
     // 32 bits of the fraction, then a jitter inside the last 2^-32 cell, so that the points
     // fill the square rather than a fixed-point lattice.
-    const double dx = to_unit(hash(pattern, 4, index)) * kTwoToMinus32;
-    const double dy = to_unit(hash(pattern, 5, index)) * kTwoToMinus32;
+    const double dx = to_unit(stream(keys.k[4], index)) * kTwoToMinus32;
+    const double dy = to_unit(stream(keys.k[5], index)) * kTwoToMinus32;
     return in_unit_square(x * kTwoToMinus32 + dx, y * kTwoToMinus32 + dy);
+}
+
+Point2 sample(SamplerKind kind, const PatternKeys& keys, std::uint32_t index) {
+    switch (kind) {
+        case SamplerKind::random:
+            return sample_random(keys, index);
+        case SamplerKind::stratified:
+            return sample_cmj(keys, index);
+        case SamplerKind::sobol:
+            return sample_sobol(keys, index);
+    }
+    return sample_random(keys, index);
 }
 
 }  // namespace
@@ -122,15 +150,24 @@ std::uint32_t sobol_dim1(std::uint32_t i) {
 
 Point2 sample_2d(SamplerKind kind, std::uint64_t pattern, std::uint32_t index,
                  std::uint32_t count) {
-    switch (kind) {
-        case SamplerKind::random:
-            return sample_random(pattern, index);
-        case SamplerKind::stratified:
-            return sample_cmj(pattern, index, count);
-        case SamplerKind::sobol:
-            return sample_sobol(pattern, index);
+    return sample(kind, PatternKeys(kind, pattern, count), index);
+}
+
+void sample_pattern(SamplerKind kind, std::uint64_t pattern, std::uint32_t count, Point2* out) {
+    const PatternKeys keys(kind, pattern, count);
+    if (kind != SamplerKind::stratified || keys.m > 64 || keys.n > 64) {
+        for (std::uint32_t i = 0; i < count; ++i)
+            out[i] = sample(kind, keys, i);
+        return;
     }
-    return sample_random(pattern, index);
+    // The permutations of columns and rows, once per pattern rather than once per point.
+    std::uint32_t sx[64], sy[64];
+    for (std::uint32_t c = 0; c < keys.m; ++c)
+        sx[c] = permute(c, keys.m, keys.k[1]);
+    for (std::uint32_t r = 0; r < keys.n; ++r)
+        sy[r] = permute(r, keys.n, keys.k[2]);
+    for (std::uint32_t i = 0; i < count; ++i)
+        out[i] = cmj_point(keys, i, sx[i % keys.m], sy[i / keys.m]);
 }
 
 }  // namespace tessera::detail

@@ -21,6 +21,9 @@ struct Point2 {
 //   scrambled index so every pattern is a different net of the sequence.
 Point2 sample_2d(SamplerKind kind, std::uint64_t pattern, std::uint32_t index, std::uint32_t count);
 
+// All `count` points of a pattern at once (the same points as sample_2d gives one by one).
+void sample_pattern(SamplerKind kind, std::uint64_t pattern, std::uint32_t count, Point2* out);
+
 // Exposed for tests: a bijection of [0, n), chosen by `key`.
 std::uint32_t permute(std::uint32_t i, std::uint32_t n, std::uint64_t key);
 // Exposed for tests: nested uniform (Owen) scrambling of a 32-bit binary fraction.

@@ -1,5 +1,6 @@
 #include "shading.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "hash.h"
@@ -15,6 +16,14 @@ namespace {
 enum : std::uint64_t { kReflected = 1, kRefracted = 2, kLightBase = 16 };
 
 }  // namespace
+
+Tracer::Tracer(const WorldData& world, RenderStats& stats)
+    : world_(world), stats_(stats), hints_(world.lights.size()) {
+    std::uint32_t most = 1;
+    for (const LightSource& l : world.lights)
+        most = std::max(most, l.samples);
+    light_points_.resize(most);
+}
 
 Color Tracer::trace_camera(const Ray& ray, std::uint64_t key) {
     ++stats_.camera_rays;
@@ -78,11 +87,14 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
     const SamplerKind sampler = world_.settings.sampler;
     for (std::size_t li = 0; li < world_.lights.size(); ++li) {
         const LightSource& light = world_.lights[li];
-        const std::uint64_t pattern = hash(key, kLightBase + li);
+        if (light.area) {
+            sample_pattern(sampler, hash(key, kLightBase + li), light.samples,
+                           light_points_.data());
+        }
         for (std::uint32_t k = 0; k < light.samples; ++k) {
             Vec3 target = light.position;
             if (light.area) {
-                const Point2 uv = sample_2d(sampler, pattern, k, light.samples);
+                const Point2 uv = light_points_[k];
                 target = light.position + uv.x * light.edge_u + uv.y * light.edge_v;
             }
             const Vec3 to_light = target - s.point;
@@ -93,7 +105,8 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
             if (n_dot_l <= 0) continue;  // the light is behind the surface: no shadow ray
             const Vec3 origin = offset_origin(s, l);
             ++stats_.shadow_rays;
-            const Color shadow = transmittance(world_, {origin, l}, length(target - origin));
+            const Color shadow =
+                transmittance(world_, {origin, l}, length(target - origin), hints_[li]);
             if (max_component(shadow) <= 0) continue;
             Color term = m.diffuse * n_dot_l * c;
             if (m.specular > 0) {

@@ -4,8 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
+#include "intersect.h"
 #include "ray.h"
+#include "sampler.h"
 #include "surface.h"
 #include "tessera/render.h"
 #include "world_data.h"
@@ -14,8 +17,9 @@ namespace tessera::detail {
 
 class Tracer {
   public:
-    // Counts every ray it traces into `stats`.
-    Tracer(const WorldData& world, RenderStats& stats) : world_(world), stats_(stats) {}
+    // Counts every ray it traces into `stats`. One Tracer per thread: it keeps scratch space
+    // and per-light shadow hints, which change the speed but never the result.
+    Tracer(const WorldData& world, RenderStats& stats);
 
     // Colour seen along a camera ray. `key` names the ray's random choices; it comes from the
     // seed, the pixel and the sample index, and each child ray derives its own from it.
@@ -31,6 +35,8 @@ class Tracer {
 
     const WorldData& world_;
     RenderStats& stats_;
+    std::vector<BlockerHint> hints_;    // per light
+    std::vector<Point2> light_points_;  // one area light's sample pattern
 };
 
 }  // namespace tessera::detail

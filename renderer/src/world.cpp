@@ -205,6 +205,8 @@ class WorldBuilder {
                     polygons.push_back(d.polygons[i]);
                     polygon_material.push_back(d.polygon_material[i]);
                     break;
+                case PrimKind::plane:  // never in the BVH
+                    break;
             }
         }
         d.triangles = std::move(triangles);

@@ -17,7 +17,8 @@
 namespace tessera::detail {
 
 // A BVH item: the kind of primitive in the top two bits, its index in that kind's array below.
-enum class PrimKind : std::uint32_t { triangle = 0, sphere = 1, polygon = 2 };
+// Planes are never BVH items; their kind names them where any primitive may be meant.
+enum class PrimKind : std::uint32_t { triangle = 0, sphere = 1, polygon = 2, plane = 3 };
 struct PrimRef {
     static constexpr std::uint32_t kIndexBits = 30;
     static constexpr std::uint32_t kIndexMask = (1u << kIndexBits) - 1;

@@ -161,6 +161,11 @@ TEST(Intersection, PolygonVertexOnTheTestLineCountsOnce) {
     EXPECT_FALSE(point_in_polygon(p, 4, 2, 0));
 }
 
+Color shadow(const World& world, const Ray& r, double tmax) {
+    BlockerHint hint;
+    return transmittance(world.data(), r, tmax, hint);
+}
+
 Scene one_object_scene(Object o) {
     Scene s;
     s.objects.push_back(std::move(o));
@@ -180,7 +185,7 @@ TEST(Intersection, WorldFindsTheClosestOfSeveral) {
     ASSERT_TRUE(closest_hit(world.data(), {{0, 0.9, 3.5}, {0, 0, 1}}, hit));
     EXPECT_NEAR(hit.t, 5 - std::sqrt(1 - 0.81) - 3.5, 1e-12);
     ASSERT_TRUE(closest_hit(world.data(), {{5, 0, 0}, {0, 0, 1}}, hit));
-    EXPECT_TRUE(hit.plane);
+    EXPECT_EQ(hit.prim.kind(), PrimKind::plane);
     EXPECT_DOUBLE_EQ(hit.t, 20);
     EXPECT_FALSE(closest_hit(world.data(), {{5, 0, 0}, {0, 0, -1}}, hit));
 }
@@ -223,16 +228,16 @@ TEST(Intersection, TransmittanceMultipliesEachCrossing) {
     s.objects.push_back(tessera::Polygon{{{-1, -1, 8}, {1, -1, 8}, {1, 1, 8}, {-1, 1, 8}}, glass});
     const World world(s);
     const Ray r{{0, 0, 0}, {0, 0, 1}};
-    const Color through_sphere = transmittance(world.data(), r, 7);
+    const Color through_sphere = shadow(world, r, 7);
     EXPECT_DOUBLE_EQ(through_sphere.x, 0.25);
     EXPECT_DOUBLE_EQ(through_sphere.y, 0.0625);
-    const Color through_both = transmittance(world.data(), r, 10);
+    const Color through_both = shadow(world, r, 10);
     EXPECT_DOUBLE_EQ(through_both.x, 0.125);
-    EXPECT_DOUBLE_EQ(transmittance(world.data(), r, 3.9).x, 1.0);
+    EXPECT_DOUBLE_EQ(shadow(world, r, 3.9).x, 1.0);
 
     Scene opaque;
     opaque.objects.push_back(Sphere{{0, 0, 5}, 1});
-    EXPECT_EQ(transmittance(World(opaque).data(), r, 10), (Color{0, 0, 0}));
+    EXPECT_EQ(shadow(World(opaque), r, 10), (Color{0, 0, 0}));
 }
 
 TEST(Intersection, TransmittanceCountsASharedEdgeOnce) {
@@ -244,8 +249,24 @@ TEST(Intersection, TransmittanceCountsASharedEdgeOnce) {
     quad.material = glass;
     const World world(one_object_scene(quad));
     // Along the diagonal both triangles report the crossing.
-    EXPECT_DOUBLE_EQ(transmittance(world.data(), {{0, 0, 0}, {0, 0, 1}}, 5).x, 0.5);
-    EXPECT_DOUBLE_EQ(transmittance(world.data(), {{0.5, -0.5, 0}, {0, 0, 1}}, 5).x, 0.5);
+    EXPECT_DOUBLE_EQ(shadow(world, {{0, 0, 0}, {0, 0, 1}}, 5).x, 0.5);
+    EXPECT_DOUBLE_EQ(shadow(world, {{0.5, -0.5, 0}, {0, 0, 1}}, 5).x, 0.5);
+}
+
+TEST(Intersection, BlockerHintChangesOnlyTheSpeed) {
+    Scene s;
+    s.objects.push_back(Sphere{{0, 0, 5}, 1});
+    s.objects.push_back(Plane{{0, 0, 20}, {0, 0, -1}});
+    const World world(s);
+    BlockerHint hint;
+    EXPECT_EQ(transmittance(world.data(), {{0, 0, 0}, {0, 0, 1}}, 10, hint), (Color{0, 0, 0}));
+    ASSERT_TRUE(hint.valid);
+    EXPECT_EQ(hint.blocker.kind(), PrimKind::sphere);
+    // A ray the hinted sphere does not block is judged on its own.
+    EXPECT_EQ(transmittance(world.data(), {{3, 0, 0}, {0, 0, 1}}, 10, hint), (Color{1, 1, 1}));
+    EXPECT_EQ(transmittance(world.data(), {{3, 0, 0}, {0, 0, 1}}, 30, hint), (Color{0, 0, 0}));
+    EXPECT_EQ(hint.blocker.kind(), PrimKind::plane);
+    EXPECT_EQ(transmittance(world.data(), {{0, 0, 0}, {0, 0, 1}}, 3, hint), (Color{1, 1, 1}));
 }
 
 }  // namespace

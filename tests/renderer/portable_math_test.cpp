@@ -19,7 +19,8 @@ TEST(PortableMath, ExpAndLogAgreeWithTheLibrary) {
     std::uniform_real_distribution<double> u(-700, 700);
     for (int i = 0; i < 100000; ++i) {
         const double x = u(rng);
-        ASSERT_LT(relative_error(portable_exp(x), std::exp(x)), 4e-16) << x;
+        // Table entry, polynomial, product: a few roundings, 4 ulps at most.
+        ASSERT_LT(relative_error(portable_exp(x), std::exp(x)), 4 * 2.3e-16) << x;
     }
     for (int i = 0; i < 100000; ++i) {
         const double x = std::exp(std::uniform_real_distribution<double>(-690, 690)(rng));

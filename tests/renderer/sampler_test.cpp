@@ -50,6 +50,20 @@ TEST(Sampler, SameKeySamePointsOtherKeyOtherPoints) {
     }
 }
 
+TEST(Sampler, WholePatternsEqualTheirPointsOneByOne) {
+    for (auto kind : {SamplerKind::random, SamplerKind::stratified, SamplerKind::sobol}) {
+        for (std::uint32_t n : {1u, 5u, 16u, 64u, 300u, 5000u}) {
+            std::vector<Point2> batch(n);
+            sample_pattern(kind, 4321, n, batch.data());
+            const auto single = pattern(kind, 4321, n);
+            for (std::uint32_t i = 0; i < n; ++i) {
+                ASSERT_EQ(batch[i].x, single[i].x) << n << " " << i;
+                ASSERT_EQ(batch[i].y, single[i].y) << n << " " << i;
+            }
+        }
+    }
+}
+
 TEST(Sampler, StratifiedFillsEveryCellAndEveryRowAndColumn) {
     for (std::uint64_t key = 0; key < 20; ++key) {
         const auto p = pattern(SamplerKind::stratified, key, 16);
