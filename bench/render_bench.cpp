@@ -49,7 +49,8 @@ Options parse(int argc, char** argv) {
         } else if (a == "--threads") {
             o.threads.clear();
             std::stringstream list(value());
-            for (std::string t; std::getline(list, t, ',');) o.threads.push_back(std::atoi(t.c_str()));
+            for (std::string t; std::getline(list, t, ',');)
+                o.threads.push_back(std::atoi(t.c_str()));
             if (o.threads.empty() || *std::min_element(o.threads.begin(), o.threads.end()) < 1)
                 usage("--threads wants a list of positive counts");
         } else if (a == "--repeat") {

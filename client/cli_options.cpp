@@ -18,7 +18,7 @@ constexpr std::string_view kProgramHelp =
     "\n"
     "Usage:\n"
     "  tessera render SCENE -o OUT [--format png|pfm] [--region x,y,w,h]\n"
-    "                 [--threads N] [--tile N] [--stats]\n"
+    "                 [--threads N] [--tile N] [--stats] [--spd]\n"
     "  tessera validate SCENE\n"
     "  tessera COMMAND --help\n"
     "  tessera --help | --version\n"
@@ -27,16 +27,17 @@ constexpr std::string_view kProgramHelp =
     "  render     render SCENE to an image file\n"
     "  validate   check SCENE and report the first error\n"
     "\n"
-    "SCENE is a JSON scene file (docs/scene-format.md), or - for standard input.\n"
+    "SCENE is a JSON scene file (docs/scene-format.md), an NFF file (docs/nff.md: a name\n"
+    "ending in .nff, or text starting with an NFF entity), or - for standard input.\n"
     "Exit status: 0 done, 1 the work failed (unreadable input, unwritable output, out of\n"
     "memory), 2 bad usage or an invalid scene.\n";
 
 constexpr std::string_view kRenderHelp =
     "Usage: tessera render SCENE -o OUT [options]\n"
     "\n"
-    "Renders SCENE (a JSON file, or - for standard input) to OUT (or - for standard\n"
-    "output). A file is written whole or not at all: to a temporary file beside OUT,\n"
-    "renamed onto OUT once complete.\n"
+    "Renders SCENE (a JSON or NFF file, or - for standard input) to OUT (or - for\n"
+    "standard output). A file is written whole or not at all: to a temporary file beside\n"
+    "OUT, renamed onto OUT once complete.\n"
     "\n"
     "Options:\n"
     "  -o, --output OUT     the image to write; - for standard output\n"
@@ -47,15 +48,18 @@ constexpr std::string_view kRenderHelp =
     "  --threads N          worker threads (default 0: one per hardware thread)\n"
     "  --tile N             side of the square tiles in pixels (default 32)\n"
     "  --stats              print one JSON object of render statistics to stderr at the end\n"
+    "  --spd                the SPD test procedure, for comparing ray counts: the image one\n"
+    "                       pixel larger each way (rays through the pixel corners), depth 5,\n"
+    "                       no weight cut-off, one sample\n"
     "  -h, --help           print this help\n";
 
 constexpr std::string_view kValidateHelp =
     "Usage: tessera validate SCENE\n"
     "\n"
-    "Reads SCENE (a JSON file, or - for standard input) and checks it as a render would.\n"
-    "Prints \"SCENE: ok\" and exits 0 when it is valid; otherwise prints the first error,\n"
-    "with its place (FILE:LINE:COLUMN for malformed JSON, the JSON Pointer of the value for\n"
-    "a broken rule), and exits 2.\n"
+    "Reads SCENE (a JSON or NFF file, or - for standard input) and checks it as a render\n"
+    "would. Prints \"SCENE: ok\" and exits 0 when it is valid; otherwise prints the first\n"
+    "error, with its place (FILE:LINE:COLUMN for malformed JSON, the JSON Pointer of the\n"
+    "value for a broken rule, FILE:LINE for NFF), and exits 2.\n"
     "\n"
     "Options:\n"
     "  -h, --help           print this help\n";
@@ -64,7 +68,6 @@ constexpr std::string_view kValidateHelp =
 // written for a later version fails clearly.
 constexpr std::string_view kLaterValueFlags[] = {"--server", "--parallel", "--retries", "--tiles",
                                                  "--index"};
-constexpr std::string_view kLaterSwitches[] = {"--spd"};
 
 template <std::size_t N>
 bool is_one_of(std::string_view s, const std::string_view (&list)[N]) {
@@ -199,7 +202,8 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
     ArgCursor in(args, "tessera render");
     RenderArgs r;
     std::optional<ImageFormat> format;
-    bool have_output = false, have_threads = false, have_tile = false;
+    bool have_output = false, have_threads = false, have_tile = false, have_spd = false,
+         have_stats = false;
     while (in.next()) {
         if (!in.is_option()) {
             if (!r.scene.empty()) {
@@ -211,7 +215,7 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
         }
         const std::string_view name = in.name();
         if (name == "-h" || name == "--help") return Command{ShowText{std::string(kRenderHelp)}};
-        if (is_one_of(name, kLaterValueFlags) || is_one_of(name, kLaterSwitches)) {
+        if (is_one_of(name, kLaterValueFlags)) {
             return in.error(std::string(name) + " is not available yet");
         }
         auto once = [&](bool& seen) -> std::optional<Unexpected<UsageError>> {
@@ -221,7 +225,14 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
         };
         if (name == "--stats") {
             if (auto ok = in.no_value(); !ok) return Unexpected{ok.error()};
+            if (auto e = once(have_stats)) return *e;
             r.stats = true;
+            continue;
+        }
+        if (name == "--spd") {
+            if (auto ok = in.no_value(); !ok) return Unexpected{ok.error()};
+            if (auto e = once(have_spd)) return *e;
+            r.spd = true;
             continue;
         }
         if (name != "-o" && name != "--output" && name != "--format" && name != "--region" &&
@@ -302,7 +313,7 @@ Expected<Command, UsageError> parse_command_line(std::span<const std::string_vie
     if (first == "render") return parse_render(rest);
     if (first == "validate") return parse_validate(rest);
     if (first == "stitch") return fail("stitch is not available yet");
-    if (is_one_of(first, kLaterValueFlags) || is_one_of(first, kLaterSwitches)) {
+    if (is_one_of(first, kLaterValueFlags)) {
         return fail(std::string(first) + " is not available yet");
     }
     if (first.starts_with("-")) return fail("unknown option " + std::string(first));

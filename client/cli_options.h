@@ -28,6 +28,7 @@ struct RenderArgs {
     int threads = 0;                        // 0: one per hardware thread
     int tile_size = 32;
     bool stats = false;
+    bool spd = false;  // render under the SPD test procedure (spd_procedure)
 };
 
 struct ValidateArgs {

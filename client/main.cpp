@@ -7,6 +7,7 @@
 #include <new>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "cli_options.h"
@@ -15,6 +16,7 @@
 #include "output_file.h"
 #include "scene_input.h"
 #include "tessera/image_io.h"
+#include "tessera/nff.h"
 #include "tessera/render.h"
 #include "tessera/world.h"
 
@@ -47,7 +49,9 @@ void print_stats(const RenderStats& s, const WorldInfo& info, double encode_ms,
 }
 
 int run_render(const RenderArgs& args) {
-    const Scene scene = load_scene(args.scene);
+    Scene scene = load_scene(args.scene);
+    // Before the region check: the procedure makes the image a pixel larger each way.
+    if (args.spd) scene = spd_procedure(std::move(scene));
     if (auto outside = check_region_fits(args, scene.image.width, scene.image.height)) {
         throw Failure{kExitUsage, "tessera render: " + *outside};
     }

@@ -3,13 +3,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <string_view>
 
-#include "cli_options.h"
-#include "tessera/scene_json.h"
+#include "tessera/nff.h"
 
 namespace tessera::client {
 
@@ -47,22 +44,20 @@ std::string read_scene_text(const std::string& path) {
     return read_all(fd, path);
 }
 
-// NFF comes with a later version: recognised (by extension, or by a first word that is an
-// NFF entity) so that it is refused by name rather than reported as malformed JSON.
-bool looks_like_nff(std::string_view path, std::string_view text) {
-    if (has_extension(path, ".nff")) return true;
-    const std::size_t start = text.find_first_not_of(" \t\r\n");
-    if (start == std::string_view::npos || text[start] == '{') return false;
-    const std::size_t end = std::min(text.find_first_of(" \t\r\n", start), text.size());
-    const std::string_view word = text.substr(start, end - start);
-    constexpr std::string_view kEntities[] = {"v", "b", "l", "f", "c", "s", "p", "pp"};
-    return word.starts_with('#') ||
-           std::find(std::begin(kEntities), std::end(kEntities), word) != std::end(kEntities);
-}
-
 }  // namespace
 
 std::string describe(const std::string& name, const SceneError& e) {
+    if (e.code != ErrorCode::malformed_json && e.line > 0 && e.path.empty()) {
+        // An NFF error: "line 7 (s): what" becomes "FILE:7: s: what".
+        std::string message = e.message;
+        const std::string place = "line " + std::to_string(e.line) + " (";
+        if (const std::size_t close = message.find("): ", place.size());
+            message.starts_with(place) && close != std::string::npos) {
+            message = message.substr(place.size(), close - place.size()) + ": " +
+                      message.substr(close + 3);
+        }
+        return name + ":" + std::to_string(e.line) + ": " + message;
+    }
     if (e.code == ErrorCode::malformed_json && e.line > 0) {
         std::string message = e.message;
         // The library's sentence starts with the place in words; the prefix says it already.
@@ -77,11 +72,8 @@ std::string describe(const std::string& name, const SceneError& e) {
 
 Scene load_scene(const std::string& path) {
     const std::string text = read_scene_text(path);
-    if (looks_like_nff(path, text)) {
-        throw Failure{kExitUsage, "tessera: " + display_name(path) +
-                                      ": NFF scenes are not available yet (only JSON)"};
-    }
-    auto parsed = parse_scene(text);
+    // JSON or NFF, by the file's extension or else by its first word.
+    auto parsed = parse_scene_text(text, path);
     if (!parsed) throw Failure{kExitUsage, describe(display_name(path), parsed.error())};
     return std::move(parsed).value();
 }

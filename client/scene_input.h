@@ -15,10 +15,12 @@ namespace tessera::client {
 std::string display_name(const std::string& path);
 
 // "FILE:LINE:COLUMN: what" for malformed JSON (as compilers write it, so that editors can
-// jump there), "FILE: /json/pointer: what" for a broken rule.
+// jump there), "FILE: /json/pointer: what" for a broken rule, "FILE:LINE: entity: what" for
+// anything wrong in an NFF file.
 std::string describe(const std::string& name, const SceneError& e);
 
-// Reads and parses the scene at `path` ("-": standard input). Throws Failure.
+// Reads and parses the scene at `path` ("-": standard input): NFF when the path ends in .nff
+// or the text starts with an NFF entity, else JSON. Throws Failure.
 Scene load_scene(const std::string& path);
 
 // Builds the world; throws Failure, described as load_scene() does.

@@ -1,6 +1,7 @@
 # The tracer core: a library with no HTTP, no Asio and no JSON types in its public headers.
 add_library(tessera_renderer STATIC
     src/bvh.cpp
+    src/bvh4.cpp
     src/camera.cpp
     src/error.cpp
     src/image.cpp
@@ -8,6 +9,7 @@ add_library(tessera_renderer STATIC
     src/intersect.cpp
     src/json_reader.cpp
     src/mesh_transform.cpp
+    src/nff_reader.cpp
     src/obj_reader.cpp
     src/polygon_shape.cpp
     src/render.cpp

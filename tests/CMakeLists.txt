@@ -9,12 +9,14 @@ add_executable(renderer_tests
     renderer/image_io_test.cpp
     renderer/image_test.cpp
     renderer/intersection_test.cpp
+    renderer/nff_reader_test.cpp
     renderer/obj_reader_test.cpp
     renderer/portable_math_test.cpp
     renderer/sampler_test.cpp
     renderer/scene_json_test.cpp
     renderer/scenes_test.cpp
     renderer/shading_test.cpp
+    renderer/spd_test.cpp
     renderer/tiles_test.cpp
     renderer/validate_test.cpp
     renderer/world_test.cpp

@@ -9,9 +9,15 @@ namespace tessera::detail {
 namespace {
 
 constexpr int kBins = 16;
-// Relative costs for the SAH: visiting a node against testing one item.
+// Relative costs for the SAH: visiting a node, testing one item alone, and testing a block of
+// up to four grouped items (triangles) at once, which costs about as much as one alone.
 constexpr double kTraversalCost = 1.0;
 constexpr double kItemCost = 1.0;
+
+// Cost of testing `grouped` items four at a time and `single` ones one by one.
+double items_cost(std::uint32_t grouped, std::uint32_t single) {
+    return kItemCost * ((grouped + 3) / 4 + single);
+}
 // Past this depth, splits are at the median: it bounds the depth for any input, however
 // lopsided the SAH's choices would be.
 constexpr int kSahDepthLimit = 64;
@@ -38,7 +44,8 @@ struct Range {
 
 class Builder {
   public:
-    explicit Builder(const std::vector<Aabb>& boxes) : boxes_(boxes), centroids_(boxes.size()) {
+    Builder(const std::vector<Aabb>& boxes, const std::vector<bool>& grouped)
+        : boxes_(boxes), grouped_(grouped), centroids_(boxes.size()) {
         for (std::size_t i = 0; i < boxes.size(); ++i)
             centroids_[i] = boxes[i].centroid();
     }
@@ -88,7 +95,10 @@ class Builder {
         const double extent = centroid_bounds.diagonal()[axis];
         if (extent > 0 && range.depth < kSahDepthLimit) {
             const Split split = best_split(items, range, bounds, centroid_bounds);
-            const double leaf_cost = n * kItemCost;
+            std::uint32_t grouped = 0;
+            for (std::uint32_t i = range.begin; i < range.end; ++i)
+                grouped += is_grouped(items[i]);
+            const double leaf_cost = items_cost(grouped, n - grouped);
             if (split.axis < 0 || (n <= Bvh::kMaxLeaf && leaf_cost <= split.cost)) {
                 if (n <= Bvh::kMaxLeaf) return make_leaf();
             }
@@ -115,7 +125,6 @@ class Builder {
                              });
         }
         node.count = 0;
-        node.axis = static_cast<std::uint8_t>(axis);
         // The first child is built next, at node + 1; the second once the first is done.
         todo.push_back({0, range.node, mid, range.end, range.depth + 1, true});
         todo.push_back({static_cast<std::uint32_t>(r.nodes.size()), range.node, range.begin, mid,
@@ -139,47 +148,51 @@ class Builder {
             const double lo = centroid_bounds.lo[axis];
             const double scale = kBins / extent;
             std::array<Aabb, kBins> bin_box;
-            std::array<std::uint32_t, kBins> bin_count{};
+            std::array<std::uint32_t, kBins> bin_grouped{}, bin_single{};
             for (std::uint32_t i = range.begin; i < range.end; ++i) {
                 const int b = bin_of(centroids_[items[i]][axis], lo, scale);
                 bin_box[b].extend(boxes_[items[i]]);
-                ++bin_count[b];
+                ++(is_grouped(items[i]) ? bin_grouped : bin_single)[b];
             }
-            // Sweep from the right for the areas and counts of every right side.
-            std::array<double, kBins> right_area{};
-            std::array<std::uint32_t, kBins> right_count{};
+            // Sweep from the right for the areas and costs of every right side.
+            std::array<double, kBins> right_area{}, right_cost{};
             Aabb acc;
-            std::uint32_t count = 0;
+            std::uint32_t grouped = 0, single = 0;
             for (int b = kBins - 1; b > 0; --b) {
                 acc.extend(bin_box[b]);
-                count += bin_count[b];
+                grouped += bin_grouped[b];
+                single += bin_single[b];
                 right_area[b] = acc.half_area();
-                right_count[b] = count;
+                right_cost[b] = grouped + single == 0 ? -1 : items_cost(grouped, single);
             }
             acc = Aabb{};
-            count = 0;
+            grouped = single = 0;
             for (int b = 0; b < kBins - 1; ++b) {
                 acc.extend(bin_box[b]);
-                count += bin_count[b];
-                if (count == 0 || right_count[b + 1] == 0) continue;
+                grouped += bin_grouped[b];
+                single += bin_single[b];
+                if (grouped + single == 0 || right_cost[b + 1] < 0) continue;
                 const double cost =
-                    kTraversalCost +
-                    kItemCost * (acc.half_area() * count + right_area[b + 1] * right_count[b + 1]) /
-                        parent_area;
+                    kTraversalCost + (acc.half_area() * items_cost(grouped, single) +
+                                      right_area[b + 1] * right_cost[b + 1]) /
+                                         parent_area;
                 if (cost < best.cost) best = {axis, b, cost};
             }
         }
         return best;
     }
 
+    bool is_grouped(std::uint32_t item) const { return !grouped_.empty() && grouped_[item]; }
+
     const std::vector<Aabb>& boxes_;
+    const std::vector<bool>& grouped_;
     std::vector<Vec3> centroids_;
 };
 
 }  // namespace
 
-Bvh Bvh::build(const std::vector<Aabb>& boxes) {
-    BuildOutput r = Builder(boxes).run();
+Bvh Bvh::build(const std::vector<Aabb>& boxes, const std::vector<bool>& grouped) {
+    BuildOutput r = Builder(boxes, grouped).run();
     Bvh bvh;
     bvh.nodes_ = std::move(r.nodes);
     bvh.order_ = std::move(r.order);

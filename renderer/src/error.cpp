@@ -8,6 +8,8 @@ const char* code_name(ErrorCode code) {
             return "malformed_json";
         case ErrorCode::invalid_scene:
             return "invalid_scene";
+        case ErrorCode::malformed_nff:
+            return "malformed_nff";
     }
     return "invalid_scene";  // unreachable for a valid enumerator
 }

@@ -28,4 +28,30 @@ inline double next_down(double x) {
     return -next_up(-x);
 }
 
+// Single precision: unit roundoff and gamma_n.
+inline constexpr float kFloatRoundoff = 0.5f * std::numeric_limits<float>::epsilon();
+constexpr float gamma_f(int n) {
+    return (n * kFloatRoundoff) / (1 - n * kFloatRoundoff);
+}
+
+// The next float above / below a finite x (no library call).
+inline float next_up(float x) {
+    if (x == 0) return std::numeric_limits<float>::denorm_min();
+    const auto bits = std::bit_cast<std::uint32_t>(x);
+    return std::bit_cast<float>(x > 0 ? bits + 1 : bits - 1);
+}
+inline float next_down(float x) {
+    return -next_up(-x);
+}
+
+// A double rounded to float downward / upward (toward -inf / +inf); infinities stay.
+inline float float_down(double x) {
+    const auto f = static_cast<float>(x);
+    return static_cast<double>(f) > x ? next_down(f) : f;
+}
+inline float float_up(double x) {
+    const auto f = static_cast<float>(x);
+    return static_cast<double>(f) < x ? next_up(f) : f;
+}
+
 }  // namespace tessera::detail

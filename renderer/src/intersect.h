@@ -23,6 +23,10 @@ bool closest_hit(const WorldData& world, const Ray& ray, Hit& hit);
 // from origin + t * direction, whose error grows with the length of the ray).
 Surface surface_at(const WorldData& world, const Ray& ray, const Hit& hit);
 
+// Whether any surface lies on the ray in (0, tmax): the shadow test when every material is
+// opaque, where transmittance() would give exactly 0 or 1.
+bool occluded(const WorldData& world, const Ray& ray, double tmax);
+
 // An opaque primitive that blocked a recent shadow ray toward the same light: shadow rays from
 // nearby points are likely blocked by it too, and testing it first spares the traversal.
 // Only the speed depends on it: whichever opaque surface is found, the answer is 0.

@@ -1,5 +1,6 @@
 #include "tessera/world.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -36,7 +37,6 @@ class WorldBuilder {
             std::visit([this](const auto& o) { add(o); }, scene_.objects[i]);
         }
         build_bvh();
-        d_->info.triangles = d_->triangles.size();
         d_->info.triangles_dropped = dropped_;
         return std::move(d_);
     }
@@ -101,7 +101,7 @@ class WorldBuilder {
 
     void add(const tessera::Triangle& t) {
         const std::array<Vec3, 3>* normals = t.normals ? &*t.normals : nullptr;
-        add_triangle({t.vertices[0], t.vertices[1], t.vertices[2]}, normals, material(t.material));
+        add_triangle(t.vertices, normals, material(t.material));
     }
 
     void add(const Mesh& m) {
@@ -135,17 +135,17 @@ class WorldBuilder {
         }
     }
 
-    void add_triangle(const TriangleShape& tri, const std::array<Vec3, 3>* normals,
+    void add_triangle(const std::array<Vec3, 3>& tri, const std::array<Vec3, 3>* normals,
                       std::uint32_t mat) {
         // A triangle without a normal (zero area, or an area that over- or underflows) can be
         // neither hit nor shaded: drop it, and count it for the statistics.
-        const Vec3 n = cross(tri.p1 - tri.p0, tri.p2 - tri.p0);
+        const Vec3 n = cross(tri[1] - tri[0], tri[2] - tri[0]);
         const double area2 = length(n);
         if (!(area2 > 0) || !std::isfinite(area2) || !is_finite(n / area2)) {
             ++dropped_;
             return;
         }
-        TriangleInfo info{mat, kNoNormals, object_};
+        PendingTriangle t{tri, {mat, kNoNormals, object_, 0}};
         if (normals) {
             std::array<Vec3, 3> unit;
             bool usable = true;
@@ -156,77 +156,123 @@ class WorldBuilder {
             }
             // A normal that the transform squeezed to nothing cannot shade: fall back to flat.
             if (usable) {
-                info.normals = static_cast<std::uint32_t>(d_->vertex_normals.size());
+                t.info.normals = static_cast<std::uint32_t>(d_->vertex_normals.size());
                 d_->vertex_normals.push_back(unit);
             }
         }
-        d_->triangles.push_back(tri);
-        d_->triangle_info.push_back(info);
         Aabb box;
-        box.extend(tri.p0);
-        box.extend(tri.p1);
-        box.extend(tri.p2);
+        for (const Vec3& p : tri)
+            box.extend(p);
+        if (object_bounds_.size() <= object_) object_bounds_.resize(object_ + 1);
+        object_bounds_[object_].extend(box);
+        triangles_.push_back(t);
         boxes_.push_back(box);
-        kinds_.push_back(PrimRef::make(PrimKind::triangle, d_->triangles.size() - 1));
+        kinds_.push_back(PrimRef::make(PrimKind::triangle, triangles_.size() - 1));
     }
 
-    // Builds the BVH, then stores every primitive array in the order the leaves name them, so
-    // that the primitives of a leaf lie next to each other in memory.
+    // Builds the binary SAH tree over every bounded primitive, then its 4-wide form. Each
+    // binary leaf becomes a range of items: its triangles packed by object into blocks of
+    // four (relative to the object's anchor), its spheres and polygons one item each, every
+    // array stored in the order the leaves name it, so that a leaf's data lie together.
     void build_bvh() {
-        d_->bvh = Bvh::build(boxes_);
-        boxes_ = {};
-        const std::vector<std::uint32_t>& order = d_->bvh.order();
         WorldData& d = *d_;
-        std::vector<TriangleShape> triangles;
-        std::vector<TriangleInfo> triangle_info;
+        std::vector<std::uint32_t> anchor_of(object_bounds_.size(), kNoAnchor);
+        for (std::size_t o = 0; o < object_bounds_.size(); ++o) {
+            if (object_bounds_[o].empty()) continue;
+            anchor_of[o] = static_cast<std::uint32_t>(d.anchors.size());
+            d.anchors.push_back(object_bounds_[o].centroid());
+        }
+        std::vector<bool> grouped(kinds_.size());
+        for (std::size_t i = 0; i < kinds_.size(); ++i)
+            grouped[i] = kinds_[i].kind() == PrimKind::triangle;
+        const Bvh bvh2 = Bvh::build(boxes_, grouped);
+        boxes_ = {};
         std::vector<SphereShape> spheres;
         std::vector<std::uint32_t> sphere_material;
         std::vector<PolygonShape> polygons;
         std::vector<std::uint32_t> polygon_material;
-        triangles.reserve(d.triangles.size());
-        triangle_info.reserve(d.triangles.size());
-        d.items.reserve(order.size());
-        for (std::uint32_t item : order) {
-            const PrimRef ref = kinds_[item];
-            const std::uint32_t i = ref.index();
-            switch (ref.kind()) {
-                case PrimKind::triangle:
-                    d.items.push_back(PrimRef::make(ref.kind(), triangles.size()));
-                    triangles.push_back(d.triangles[i]);
-                    triangle_info.push_back(d.triangle_info[i]);
-                    break;
-                case PrimKind::sphere:
-                    d.items.push_back(PrimRef::make(ref.kind(), spheres.size()));
+        d.triangle_info.reserve(triangles_.size());
+        d.triangle_blocks.reserve(triangles_.size() / 3);
+        const auto& order = bvh2.order();
+        auto emit_leaf = [&](std::uint32_t first, std::uint32_t count) {
+            const auto start = static_cast<std::uint32_t>(d.items.size());
+            std::vector<std::uint32_t> leaf_triangles;
+            for (std::uint32_t k = first; k < first + count; ++k) {
+                const PrimRef ref = kinds_[order[k]];
+                const std::uint32_t i = ref.index();
+                if (ref.kind() == PrimKind::triangle) {
+                    leaf_triangles.push_back(i);
+                } else if (ref.kind() == PrimKind::sphere) {
+                    d.items.push_back(PrimRef::make(PrimKind::sphere, spheres.size()));
                     spheres.push_back(d.spheres[i]);
                     sphere_material.push_back(d.sphere_material[i]);
-                    break;
-                case PrimKind::polygon:
-                    d.items.push_back(PrimRef::make(ref.kind(), polygons.size()));
+                } else if (ref.kind() == PrimKind::polygon) {
+                    d.items.push_back(PrimRef::make(PrimKind::polygon, polygons.size()));
                     polygons.push_back(d.polygons[i]);
                     polygon_material.push_back(d.polygon_material[i]);
-                    break;
-                case PrimKind::plane:  // never in the BVH
-                    break;
+                }
             }
-        }
-        d.triangles = std::move(triangles);
-        d.triangle_info = std::move(triangle_info);
+            // Blocks hold the triangles of one object only: one anchor for all four lanes.
+            std::stable_sort(leaf_triangles.begin(), leaf_triangles.end(),
+                             [&](std::uint32_t a, std::uint32_t b) {
+                                 return triangles_[a].info.object < triangles_[b].info.object;
+                             });
+            for (std::size_t k = 0; k < leaf_triangles.size();) {
+                const std::uint32_t object = triangles_[leaf_triangles[k]].info.object;
+                Triangle4 block{};
+                block.anchor = anchor_of[object];
+                const Vec3 anchor = d.anchors[block.anchor];
+                const auto index = static_cast<std::uint32_t>(d.triangle_blocks.size());
+                int lane = 0;
+                for (; lane < 4 && k < leaf_triangles.size() &&
+                       triangles_[leaf_triangles[k]].info.object == object;
+                     ++lane, ++k) {
+                    PendingTriangle& t = triangles_[leaf_triangles[k]];
+                    for (int v = 0; v < 3; ++v) {
+                        for (int a = 0; a < 3; ++a) {
+                            block.v[v][a][lane] = static_cast<float>(t.vertices[v][a] - anchor[a]);
+                        }
+                    }
+                    t.info.slot = 4 * index + static_cast<std::uint32_t>(lane);
+                    block.triangle[lane] = static_cast<std::uint32_t>(d.triangle_info.size());
+                    d.triangle_info.push_back(t.info);
+                }
+                for (; lane < 4; ++lane)
+                    block.triangle[lane] = kNoTriangle;
+                d.triangle_blocks.push_back(block);
+                d.items.push_back(PrimRef::make(PrimKind::triangle, index));
+            }
+            return Bvh4::ItemRange{start, static_cast<std::uint32_t>(d.items.size()) - start};
+        };
+        d.bvh = Bvh4::collapse(bvh2, emit_leaf);
         d.spheres = std::move(spheres);
         d.sphere_material = std::move(sphere_material);
         d.polygons = std::move(polygons);
         d.polygon_material = std::move(polygon_material);
+        d.info.triangles = triangles_.size();
+        triangles_ = {};
         kinds_ = {};
         d.info.primitives = d.items.size();
         d.info.bvh_nodes = d.bvh.nodes().size();
-        d.info.bvh_bytes =
-            d.bvh.nodes().size() * sizeof(BvhNode) + d.items.size() * sizeof(PrimRef);
+        d.info.bvh_bytes = d.bvh.nodes().size() * sizeof(Bvh4Node) +
+                           d.items.size() * sizeof(PrimRef) +
+                           d.triangle_blocks.size() * sizeof(Triangle4);
     }
+
+    // A triangle as the scene gives it, until the BVH says which block it goes into.
+    struct PendingTriangle {
+        std::array<Vec3, 3> vertices;
+        TriangleInfo info;
+    };
+    static constexpr std::uint32_t kNoAnchor = 0xffffffffu;
 
     const Scene& scene_;
     std::unique_ptr<WorldData> d_;
     std::map<std::string, std::uint32_t> named_;
-    std::vector<Aabb> boxes_;     // per primitive, in the order added
-    std::vector<PrimRef> kinds_;  // per primitive, in the order added
+    std::vector<PendingTriangle> triangles_;
+    std::vector<Aabb> object_bounds_;  // per object: the box of its triangles
+    std::vector<Aabb> boxes_;          // per primitive, in the order added
+    std::vector<PrimRef> kinds_;       // per primitive, in the order added
     std::uint32_t object_ = 0;
     std::uint64_t dropped_ = 0;
 };

@@ -5,19 +5,21 @@
 #include <cstdint>
 #include <vector>
 
-#include "bvh.h"
+#include "bvh4.h"
 #include "camera.h"
 #include "plane_shape.h"
 #include "polygon_shape.h"
 #include "sphere_shape.h"
 #include "tessera/scene.h"
 #include "tessera/world.h"
-#include "triangle_shape.h"
+#include "triangle4.h"
 
 namespace tessera::detail {
 
-// A BVH item: the kind of primitive in the top two bits, its index in that kind's array below.
-// Planes are never BVH items; their kind names them where any primitive may be meant.
+// A primitive: its kind in the top two bits, its index in that kind's array below. As a BVH
+// item, a triangle names a block of four (WorldData::triangle_blocks); in a Hit, one triangle
+// (WorldData::triangle_info). Planes are never BVH items; their kind names them where any
+// primitive may be meant.
 enum class PrimKind : std::uint32_t { triangle = 0, sphere = 1, polygon = 2, plane = 3 };
 struct PrimRef {
     static constexpr std::uint32_t kIndexBits = 30;
@@ -39,6 +41,7 @@ struct TriangleInfo {
     std::uint32_t material;
     std::uint32_t normals;  // index into WorldData::vertex_normals, or kNoNormals
     std::uint32_t object;   // index of the scene object it came from
+    std::uint32_t slot;     // 4 * block + lane in WorldData::triangle_blocks
 };
 
 struct LightSource {
@@ -58,7 +61,8 @@ struct WorldData {
     std::vector<Material> materials;  // index 0 is the default material
     std::vector<LightSource> lights;
 
-    std::vector<TriangleShape> triangles;
+    std::vector<Triangle4> triangle_blocks;
+    std::vector<Vec3> anchors;  // per object with triangles: what its blocks are relative to
     std::vector<TriangleInfo> triangle_info;
     std::vector<std::array<Vec3, 3>> vertex_normals;  // unit, per corner
     std::vector<SphereShape> spheres;
@@ -69,8 +73,8 @@ struct WorldData {
     std::vector<PlaneShape> planes;  // not in the BVH: unbounded, tested directly
     std::vector<std::uint32_t> plane_material;
 
-    Bvh bvh;
-    std::vector<PrimRef> items;  // BVH item i is items[i]
+    Bvh4 bvh;
+    std::vector<PrimRef> items;  // the leaves' items, each leaf a range of them
 
     WorldInfo info;
 };

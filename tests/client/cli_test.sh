@@ -255,14 +255,85 @@ run 2 render "$MINIMAL" -o "$T/x.png" --server http://localhost:8080
 stderr_has "--server is not available yet"
 run 2 render "$MINIMAL" -o "$T/x.png" --tiles 4 --index 0
 stderr_has "--tiles is not available yet"
-run 2 render "$MINIMAL" -o "$T/x.png" --spd
-stderr_has "--spd is not available yet"
 run 2 stitch "$MINIMAL" -o "$T/x.png" a.png
 stderr_has "stitch is not available yet"
-printf 'b 0 0 0\nv\nfrom 0 0 -5\n' >"$T/scene.nff"
-run 2 render "$T/scene.nff" -o "$T/x.png"
-stderr_has "NFF scenes are not available yet"
-run 2 validate - <"$T/scene.nff"
-stderr_has "NFF scenes are not available yet"
+[[ ! -e "$T/x.png" ]] || fail "a refused command wrote x.png"
+
+BALLS="$SCENES/spd/balls.nff"
+TEAPOT="$SCENES/spd/teapot.nff"
+[[ -f "$BALLS" && -f "$TEAPOT" ]] || fail "no SPD scenes in $SCENES/spd"
+
+check "render an NFF file: balls.nff gives its 512x512 image"
+run 0 render "$BALLS" -o "$T/balls.png" --threads 2
+read -r w h nonzero < <(png_info "$T/balls.png") || fail "balls.png is not a valid PNG"
+[[ "$w $h" == "512 512" ]] || fail "balls.png is ${w}x${h}, expected 512x512"
+[[ "$nonzero" -gt 0 ]] || fail "balls.png is all black"
+
+check "validate an NFF file"
+run 0 validate "$TEAPOT"
+grep -qF "$TEAPOT: ok (512x512" "$T/stdout" || fail "validate printed: $(cat "$T/stdout")"
+grep -qF "2 lights" "$T/stdout" || fail "validate printed: $(cat "$T/stdout")"
+
+check "NFF is recognised on standard input by its first word"
+"$TESSERA" render - -o "$T/balls-stdin.png" --threads 2 <"$BALLS" 2>"$T/stderr" ||
+    fail "render of NFF from stdin failed"
+cmp -s "$T/balls-stdin.png" "$T/balls.png" || fail "NFF from stdin renders differently"
+printf '# a comment first\ns 0 0 0 1\n' | "$TESSERA" validate - >"$T/stdout" 2>"$T/stderr" ||
+    fail "validate - refused NFF that starts with a comment"
+grep -qF "<stdin>: ok (640x480, 1 objects, 0 lights)" "$T/stdout" ||
+    fail "validate - printed: $(cat "$T/stdout")"
+
+check "a file named .nff is NFF whatever it starts with"
+echo '{"objects": []}' >"$T/json.nff"
+run 2 validate "$T/json.nff"
+stderr_has "$T/json.nff:1: {\"objects\":: unknown entity"
+
+check "an NFF syntax error prints FILE:LINE: entity: what, exits 2 and writes nothing"
+printf 'b 0 0 0\nv\nfrom 0 0 -5\n' >"$T/truncated.nff"
+run 2 render "$T/truncated.nff" -o "$T/x.png"
+stderr_has "$T/truncated.nff:2: v: the view lacks at, up, angle, resolution (the file ends)"
+[[ ! -e "$T/x.png" ]] || fail "a refused NFF scene wrote x.png"
+no_temporaries_in "$T"
+printf 's 0 0 0 1\np 3\n0 0 0\n1 0\n0 1 0\n' >"$T/syntax.nff"
+run 2 validate "$T/syntax.nff"
+stderr_has "$T/syntax.nff:4: p: vertex 2 of 3: expected 3 numbers (x y z), found 2"
+run 2 validate - <"$T/syntax.nff"
+stderr_has "<stdin>:4: p: vertex 2 of 3"
+
+check "an NFF scene that breaks a rule names its NFF line too"
+printf 's 0 0 0 1\n\ns 1 1 1 0\n' >"$T/rule.nff"
+run 2 validate "$T/rule.nff"
+stderr_has "$T/rule.nff:3: s: radius must be greater than 0"
+
+check "--spd --stats: 513x513 eye rays through the pixel corners, and the SPD ray counts"
+run 0 render "$BALLS" -o "$T/spd.png" --spd --stats --threads 2
+python3 - "$T/stderr" <<'EOF' || fail "--spd --stats output is wrong: $(cat "$T/stderr")"
+import json, sys
+stats = json.loads(open(sys.argv[1]).read().splitlines()[-1])
+assert (stats["width"], stats["height"]) == (513, 513), stats
+assert stats["camera_rays"] == 513 * 513, stats
+# The statistics published for balls (scenes/spd/README.md), within 10%.
+for key, published in [("camera_hits", 263169), ("reflection_rays", 175095),
+                       ("shadow_rays", 954368)]:
+    assert abs(stats[key] - published) <= 0.1 * published, (key, stats[key], published)
+assert stats["refraction_rays"] == 0, stats
+EOF
+read -r w h nonzero < <(png_info "$T/spd.png")
+[[ "$w $h" == "513 513" ]] || fail "spd.png is ${w}x${h}, expected 513x513"
+
+check "--spd works for JSON scenes, and a region is checked against the larger image"
+run 0 render "$MINIMAL" -o "$T/spd-json.png" --spd --stats --region 640,480,1,1
+grep -qF '"width":1,"height":1' "$T/stderr" || fail "--spd --region: $(cat "$T/stderr")"
+run 2 render "$MINIMAL" -o "$T/x.png" --spd --region 641,0,1,1
+stderr_has "--region 641,0,1,1: outside the 641x481 image"
+run 2 render "$MINIMAL" -o "$T/x.png" --spd --spd
+stderr_has "--spd given twice"
+run 2 render "$MINIMAL" -o "$T/x.png" --stats --stats
+stderr_has "--stats given twice"
+run 2 render "$MINIMAL" -o "$T/x.png" --spd=yes
+stderr_has "--spd takes no value"
+[[ ! -e "$T/x.png" ]] || fail "a refused command wrote x.png"
+run 0 render --help
+grep -q -- "--spd" "$T/stdout" || fail "render --help does not list --spd"
 
 echo "PASS: all cli checks"

@@ -1,39 +1,35 @@
-// The BVH against brute force, and its structure: every item once, bounds that nest, leaves
-// no larger than allowed, bounded depth for degenerate input.
+// The BVHs: the binary build (every item once, bounds that nest, bounded depth for degenerate
+// input), its 4-wide form, and the traversal against brute force.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <random>
 
 #include "bvh.h"
-#include "triangle_shape.h"
+#include "bvh4.h"
+#include "intersect.h"
+#include "tessera/world.h"
 
 namespace tessera::detail {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::vector<TriangleShape> random_triangles(int n, std::mt19937_64& rng) {
-    std::uniform_real_distribution<double> pos(-10, 10), off(-0.5, 0.5);
-    std::vector<TriangleShape> tris;
-    for (int i = 0; i < n; ++i) {
-        const Vec3 c{pos(rng), pos(rng), pos(rng)};
-        tris.push_back({c + Vec3{off(rng), off(rng), off(rng)},
-                        c + Vec3{off(rng), off(rng), off(rng)},
-                        c + Vec3{off(rng), off(rng), off(rng)}});
-    }
-    return tris;
+Aabb box(const Vec3& lo, const Vec3& hi) {
+    Aabb b;
+    b.extend(lo);
+    b.extend(hi);
+    return b;
 }
 
-std::vector<Aabb> boxes_of(const std::vector<TriangleShape>& tris) {
+std::vector<Aabb> random_boxes(int n, std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> pos(-10, 10), size(0.01, 1);
     std::vector<Aabb> boxes;
-    for (const auto& t : tris) {
-        Aabb b;
-        b.extend(t.p0);
-        b.extend(t.p1);
-        b.extend(t.p2);
-        boxes.push_back(b);
+    for (int i = 0; i < n; ++i) {
+        const Vec3 lo{pos(rng), pos(rng), pos(rng)};
+        boxes.push_back(box(lo, lo + Vec3{size(rng), size(rng), size(rng)}));
     }
     return boxes;
 }
@@ -43,7 +39,7 @@ bool contains(const Aabb& outer, const Aabb& inner) {
            outer.hi.x >= inner.hi.x && outer.hi.y >= inner.hi.y && outer.hi.z >= inner.hi.z;
 }
 
-// Checks the subtree at `node`; returns the number of items below it.
+// Checks the binary subtree at `node`; returns the number of items below it.
 std::size_t check_node(const Bvh& bvh, const std::vector<Aabb>& boxes, std::uint32_t node,
                        std::vector<int>& seen) {
     const BvhNode& n = bvh.nodes()[node];
@@ -60,66 +56,27 @@ std::size_t check_node(const Bvh& bvh, const std::vector<Aabb>& boxes, std::uint
     return check_node(bvh, boxes, node + 1, seen) + check_node(bvh, boxes, n.index, seen);
 }
 
-TEST(Bvh, EmptySceneHasNoHits) {
-    const Bvh bvh = Bvh::build({});
-    double tmax = kInf;
-    bool visited = false;
-    bvh.traverse(TraversalRay({{0, 0, 0}, {0, 0, 1}}), tmax, [&](auto, auto, double&) {
-        visited = true;
-        return false;
-    });
-    EXPECT_FALSE(visited);
+void expect_each_item_once(const Bvh& bvh, const std::vector<Aabb>& boxes) {
+    std::vector<int> seen(boxes.size(), 0);
+    EXPECT_EQ(check_node(bvh, boxes, 0, seen), boxes.size());
+    EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+    EXPECT_LT(bvh.depth(), Bvh::kDepthBound);
 }
 
 TEST(Bvh, EveryItemInExactlyOneLeaf) {
     std::mt19937_64 rng(12111);
-    const auto tris = random_triangles(5000, rng);
-    const auto boxes = boxes_of(tris);
-    const Bvh bvh = Bvh::build(boxes);
-    std::vector<int> seen(tris.size(), 0);
-    EXPECT_EQ(check_node(bvh, boxes, 0, seen), tris.size());
-    EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
-    EXPECT_LT(bvh.depth(), Bvh::kStackSize);
-}
-
-TEST(Bvh, ClosestHitEqualsBruteForce) {
-    std::mt19937_64 rng(4242);
-    const auto tris = random_triangles(3000, rng);
-    const Bvh bvh = Bvh::build(boxes_of(tris));
-    std::uniform_real_distribution<double> u(-1, 1);
-    int hits = 0;
-    for (int i = 0; i < 2000; ++i) {
-        const Ray r{{u(rng) * 12, u(rng) * 12, -15},
-                    normalize(Vec3{u(rng) * 0.5, u(rng) * 0.5, 1})};
-        const TraversalRay tr(r);
-        double best = kInf;
-        for (const auto& t : tris) {
-            TriangleHit h;
-            if (intersect_triangle(t, tr, best, h)) best = h.t;
-        }
-        double tmax = kInf;
-        bvh.traverse(tr, tmax, [&](std::uint32_t first, std::uint32_t count, double& t_max) {
-            for (std::uint32_t k = first; k < first + count; ++k) {
-                TriangleHit h;
-                if (intersect_triangle(tris[bvh.order()[k]], tr, t_max, h)) t_max = h.t;
-            }
-            return false;
-        });
-        EXPECT_EQ(tmax, best) << "ray " << i;
-        hits += best < kInf;
-    }
-    EXPECT_GT(hits, 100);  // the test means something only if many rays hit
+    const auto boxes = random_boxes(5000, rng);
+    expect_each_item_once(Bvh::build(boxes), boxes);
+    std::vector<bool> grouped(boxes.size());
+    for (std::size_t i = 0; i < grouped.size(); i += 2)
+        grouped[i] = true;
+    expect_each_item_once(Bvh::build(boxes, grouped), boxes);
 }
 
 TEST(Bvh, IdenticalBoxesStillBuildAShallowTree) {
-    std::vector<Aabb> boxes(10000);
-    for (auto& b : boxes) {
-        b.extend(Vec3{0, 0, 0});
-        b.extend(Vec3{1, 1, 1});
-    }
+    const std::vector<Aabb> boxes(10000, box({0, 0, 0}, {1, 1, 1}));
     const Bvh bvh = Bvh::build(boxes);
-    std::vector<int> seen(boxes.size(), 0);
-    EXPECT_EQ(check_node(bvh, boxes, 0, seen), boxes.size());
+    expect_each_item_once(bvh, boxes);
     EXPECT_LE(bvh.depth(), 20);
 }
 
@@ -127,28 +84,165 @@ TEST(Bvh, LopsidedInputKeepsTheDepthBounded) {
     // Exponentially spaced items: the SAH would peel them off one by one.
     std::vector<Aabb> boxes;
     for (int i = 0; i < 2000; ++i) {
-        Aabb b;
         const double x = std::ldexp(1.0, i % 1000) * (i < 1000 ? 1 : -1);
-        b.extend(Vec3{x, 0, 0});
-        b.extend(Vec3{x + 1e-3, 1, 1});
-        boxes.push_back(b);
+        boxes.push_back(box({x, 0, 0}, {x + 1e-3, 1, 1}));
     }
-    const Bvh bvh = Bvh::build(boxes);
-    std::vector<int> seen(boxes.size(), 0);
-    EXPECT_EQ(check_node(bvh, boxes, 0, seen), boxes.size());
-    EXPECT_LT(bvh.depth(), Bvh::kStackSize);
+    expect_each_item_once(Bvh::build(boxes), boxes);
 }
 
-TEST(Bvh, BoxTestNeverMissesByRounding) {
-    Aabb b;
-    b.extend(Vec3{0, 0, 0});
-    b.extend(Vec3{1, 1, 1});
-    // A ray along the box's face, and a ray with a zero direction component whose origin lies
-    // exactly on a slab (0 * inf): both touch the box.
-    EXPECT_TRUE(hits_box(b, TraversalRay({{0, 0.5, -1}, {0, 0, 1}}), kInf));
-    EXPECT_TRUE(hits_box(b, TraversalRay({{1, 1, -1}, {0, 0, 1}}), kInf));
-    EXPECT_FALSE(hits_box(b, TraversalRay({{1.0000001, 0.5, -1}, {0, 0, 1}}), kInf));
-    EXPECT_FALSE(hits_box(b, TraversalRay({{0.5, 0.5, -1}, {0, 0, 1}}), 0.5));
+TEST(Bvh, CollapsedTreeCoversEveryLeafOnce) {
+    std::mt19937_64 rng(7);
+    const auto boxes = random_boxes(3000, rng);
+    const Bvh bvh = Bvh::build(boxes);
+    std::uint32_t emitted = 0, next_item = 0;
+    const Bvh4 wide = Bvh4::collapse(bvh, [&](std::uint32_t first, std::uint32_t count) {
+        EXPECT_EQ(first, emitted);  // binary leaves come in order
+        emitted += count;
+        const std::uint32_t at = next_item;
+        next_item += count;
+        return Bvh4::ItemRange{at, count};
+    });
+    EXPECT_EQ(emitted, boxes.size());
+    // Every item range appears in exactly one leaf entry, inside its node's float box.
+    std::vector<int> covered(next_item, 0);
+    for (const Bvh4Node& n : wide.nodes()) {
+        for (int c = 0; c < 4; ++c) {
+            if (!Bvh4Node::is_leaf(n.child[c]) || n.child[c] == Bvh4Node::kEmpty) continue;
+            for (std::uint32_t i = 0; i < Bvh4Node::leaf_count(n.child[c]); ++i) {
+                const std::uint32_t item = Bvh4Node::leaf_first(n.child[c]) + i;
+                ++covered[item];
+                const Aabb& b = boxes[bvh.order()[item]];
+                for (int a = 0; a < 3; ++a) {
+                    EXPECT_LE(n.lo[a][c], b.lo[a]);
+                    EXPECT_GE(n.hi[a][c], b.hi[a]);
+                }
+            }
+        }
+    }
+    EXPECT_TRUE(std::all_of(covered.begin(), covered.end(), [](int c) { return c == 1; }));
+}
+
+// Exact slab test in double, for reference.
+bool enters(const Aabb& b, const Ray& r, double tmax) {
+    double t0 = 0, t1 = tmax;
+    for (int a = 0; a < 3; ++a) {
+        if (r.dir[a] == 0) {
+            if (r.origin[a] < b.lo[a] || r.origin[a] > b.hi[a]) return false;
+            continue;
+        }
+        double n = (b.lo[a] - r.origin[a]) / r.dir[a], f = (b.hi[a] - r.origin[a]) / r.dir[a];
+        if (n > f) std::swap(n, f);
+        t0 = std::max(t0, n);
+        t1 = std::min(t1, f);
+    }
+    return t0 <= t1;
+}
+
+TEST(Bvh, SinglePrecisionBoxTestNeverMissesABoxTheDoubleRayEnters) {
+    // Boxes rounded out to float, rays from origins that float cannot represent: every box
+    // the exact double test says the ray enters must be entered by the SSE test too.
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int entered = 0;
+    for (double scale : {1e-3, 1.0, 1e3, 1e7}) {
+        for (int i = 0; i < 20000; ++i) {
+            Bvh4Node node{};
+            Aabb boxes[4];
+            for (int c = 0; c < 4; ++c) {
+                const Vec3 lo = Vec3{u(rng), u(rng), u(rng)} * scale;
+                boxes[c] =
+                    box(lo, lo + Vec3{std::fabs(u(rng)), std::fabs(u(rng)), 0} * (0.1 * scale));
+                for (int a = 0; a < 3; ++a) {
+                    node.lo[a][c] = float_down(boxes[c].lo[a]);
+                    node.hi[a][c] = float_up(boxes[c].hi[a]);
+                }
+            }
+            // Aim near a box corner, so that grazing rays are common.
+            const Vec3 target = boxes[i % 4].hi + Vec3{u(rng), u(rng), u(rng)} * (1e-7 * scale);
+            const Vec3 origin = Vec3{u(rng), u(rng), u(rng)} * (3 * scale);
+            const Ray r{origin, normalize(target - origin)};
+            const double tmax = (i % 3 == 0) ? kInf : length(target - origin);
+            __m128 tnear;
+            const int mask = hit_children(node, BoxRay(r), _mm_set1_ps(float_up(tmax)), tnear);
+            for (int c = 0; c < 4; ++c) {
+                if (enters(boxes[c], r, tmax)) {
+                    ++entered;
+                    ASSERT_TRUE(mask & (1 << c)) << "scale " << scale << " ray " << i;
+                }
+            }
+        }
+    }
+    EXPECT_GT(entered, 10000);
+}
+
+// A random triangle soup, as one mesh.
+Mesh soup(int n, std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> pos(-10, 10), off(-0.5, 0.5);
+    Mesh m;
+    for (int i = 0; i < n; ++i) {
+        const Vec3 c{pos(rng), pos(rng), pos(rng)};
+        for (int k = 0; k < 3; ++k)
+            m.positions.push_back(c + Vec3{off(rng), off(rng), off(rng)});
+        const auto b = static_cast<std::uint32_t>(3 * i);
+        m.triangles.push_back({b, b + 1, b + 2});
+    }
+    return m;
+}
+
+TEST(Bvh, ClosestHitEqualsBruteForce) {
+    std::mt19937_64 rng(4242);
+    Scene s;
+    s.objects.push_back(soup(3000, rng));
+    std::uniform_real_distribution<double> place(-10, 10);
+    for (int i = 0; i < 50; ++i) {
+        Sphere ball;
+        ball.center = {place(rng), 0, place(rng)};
+        ball.radius = 0.3;
+        s.objects.emplace_back(std::move(ball));
+    }
+    const World world(s);
+    const WorldData& w = world.data();
+    std::uniform_real_distribution<double> u(-1, 1);
+    int hits = 0;
+    for (int i = 0; i < 2000; ++i) {
+        const Ray r{{u(rng) * 12, u(rng) * 12, -15},
+                    normalize(Vec3{u(rng) * 0.5, u(rng) * 0.5, 1})};
+        // Every item, in order, through the same primitive tests.
+        double best = kInf;
+        const ShearRay shear(r.dir);
+        for (const PrimRef ref : w.items) {
+            if (ref.kind() == PrimKind::triangle) {
+                const Triangle4& b = w.triangle_blocks[ref.index()];
+                float o[3], t[4], b1[4], b2[4];
+                local_origin(r.origin, w.anchors[b.anchor], o);
+                const int mask = intersect4(b, o, shear, INFINITY, t, b1, b2);
+                for (int l = 0; l < 4; ++l) {
+                    if (mask & (1 << l)) best = std::min(best, static_cast<double>(t[l]));
+                }
+            } else {
+                double t0, t1;
+                if (sphere_roots(w.spheres[ref.index()], r.origin, r.dir, t0, t1)) {
+                    const double t = t0 > 0 ? t0 : t1;
+                    if (t > 0) best = std::min(best, t);
+                }
+            }
+        }
+        Hit hit;
+        const bool found = closest_hit(w, r, hit);
+        ASSERT_EQ(found, best < kInf) << "ray " << i;
+        if (found) {
+            ASSERT_EQ(hit.t, best) << "ray " << i;
+            ++hits;
+        }
+    }
+    EXPECT_GT(hits, 100);  // the test means something only if many rays hit
+}
+
+TEST(Bvh, EmptySceneHasNoHits) {
+    const World world(Scene{});
+    Hit hit;
+    EXPECT_FALSE(closest_hit(world.data(), {{0, 0, 0}, {0, 0, 1}}, hit));
+    EXPECT_FALSE(occluded(world.data(), {{0, 0, 0}, {0, 0, 1}}, kInf));
 }
 
 }  // namespace

@@ -10,7 +10,7 @@
 #include "polygon_shape.h"
 #include "sphere_shape.h"
 #include "tessera/world.h"
-#include "triangle_shape.h"
+#include "triangle4.h"
 
 namespace tessera::detail {
 namespace {
@@ -21,10 +21,25 @@ Ray ray_to(const Vec3& origin, const Vec3& target) {
     return {origin, normalize(target - origin)};
 }
 
+struct TriangleShape {
+    Vec3 p0, p1, p2;
+};
+struct TriangleHit {
+    double t = 0, b0 = 0, b1 = 0, b2 = 0;
+};
+
+// The triangle alone in lane 0 of a block anchored at the origin, as the world stores it.
 bool hits_triangle(const TriangleShape& tri, const Ray& r, TriangleHit* out = nullptr) {
-    TriangleHit h;
-    const bool hit = intersect_triangle(tri, TraversalRay(r), kInf, h);
-    if (out) *out = h;
+    Triangle4 block{};
+    const Vec3* v[3] = {&tri.p0, &tri.p1, &tri.p2};
+    for (int k = 0; k < 3; ++k) {
+        for (int a = 0; a < 3; ++a)
+            block.v[k][a][0] = static_cast<float>((*v[k])[a]);
+    }
+    float o[3], t[4], b1[4], b2[4];
+    local_origin(r.origin, {0, 0, 0}, o);
+    const bool hit = intersect4(block, o, ShearRay(r.dir), INFINITY, t, b1, b2) & 1;
+    if (out && hit) *out = {t[0], 1.0 - b1[0] - b2[0], b1[0], b2[0]};
     return hit;
 }
 
@@ -83,9 +98,9 @@ TEST(Intersection, TriangleInteriorHitHasBarycentrics) {
     TriangleHit h;
     ASSERT_TRUE(hits_triangle(tri, {{0.25, 0.5, -2}, {0, 0, 1}}, &h));
     EXPECT_DOUBLE_EQ(h.t, 2);
-    EXPECT_NEAR(h.b0, 0.25, 1e-15);
-    EXPECT_NEAR(h.b1, 0.25, 1e-15);
-    EXPECT_NEAR(h.b2, 0.5, 1e-15);
+    EXPECT_NEAR(h.b0, 0.25, 1e-7);  // single precision, as the blocks are
+    EXPECT_NEAR(h.b1, 0.25, 1e-7);
+    EXPECT_NEAR(h.b2, 0.5, 1e-7);
 }
 
 TEST(Intersection, TriangleHitFromEitherSide) {
@@ -95,16 +110,19 @@ TEST(Intersection, TriangleHitFromEitherSide) {
 }
 
 TEST(Intersection, TriangleMissedByAHair) {
+    // A hair: one float ulp, the blocks' precision (6e-8 at 0.5; far finer next to 0).
     const TriangleShape tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
-    EXPECT_FALSE(hits_triangle(tri, {{-1e-12, 0.5, -1}, {0, 0, 1}}));
-    EXPECT_TRUE(hits_triangle(tri, {{1e-12, 0.5, -1}, {0, 0, 1}}));
-    EXPECT_FALSE(hits_triangle(tri, {{0.5 + 1e-12, 0.5, -1}, {0, 0, 1}}));
+    EXPECT_FALSE(hits_triangle(tri, {{-1e-30, 0.5, -1}, {0, 0, 1}}));
+    EXPECT_TRUE(hits_triangle(tri, {{1e-30, 0.5, -1}, {0, 0, 1}}));
+    const double hair = std::nextafter(0.5f, 1.0f) - 0.5;
+    EXPECT_FALSE(hits_triangle(tri, {{0.5 + hair, 0.5, -1}, {0, 0, 1}}));
+    EXPECT_TRUE(hits_triangle(tri, {{0.5 - hair, 0.5, -1}, {0, 0, 1}}));
 }
 
 TEST(Intersection, TriangleParallelRayMisses) {
     const TriangleShape tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
     EXPECT_FALSE(hits_triangle(tri, {{-1, 0.2, 0}, {1, 0, 0}}));
-    EXPECT_FALSE(hits_triangle(tri, {{-1, 0.2, 1e-9}, {1, 0, 0}}));
+    EXPECT_FALSE(hits_triangle(tri, {{-1, 0.2, 1e-30}, {1, 0, 0}}));
 }
 
 TEST(Intersection, TriangleBehindTheRayIsNotHit) {
@@ -116,7 +134,7 @@ TEST(Intersection, SharedEdgeAndVertexAreWatertight) {
     // Two triangles sharing the edge (0,0,0)-(1,1,0), and a fan of four around (0,0,0).
     const TriangleShape a{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
     const TriangleShape b{{0, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-    for (double s : {0.0, 1e-300, 0.1, 0.3, 0.5, 0.7, 0.999999}) {
+    for (double s : {0.0, 1e-30, 0.1, 0.3, 0.5, 0.7, 0.999999}) {
         const Ray r{{s, s, -1}, {0, 0, 1}};
         EXPECT_TRUE(hits_triangle(a, r) || hits_triangle(b, r)) << "edge point " << s;
     }
@@ -251,6 +269,23 @@ TEST(Intersection, TransmittanceCountsASharedEdgeOnce) {
     // Along the diagonal both triangles report the crossing.
     EXPECT_DOUBLE_EQ(shadow(world, {{0, 0, 0}, {0, 0, 1}}, 5).x, 0.5);
     EXPECT_DOUBLE_EQ(shadow(world, {{0.5, -0.5, 0}, {0, 0, 1}}, 5).x, 0.5);
+}
+
+TEST(Intersection, OccludedAgreesWithTransmittanceForOpaqueScenes) {
+    Scene s;
+    s.objects.push_back(Sphere{{0, 0, 5}, 1});
+    s.objects.push_back(Plane{{0, -2, 0}, {0, 1, 0}});
+    s.objects.push_back(Triangle{{Vec3{2, -1, 4}, Vec3{4, -1, 4}, Vec3{3, 1, 4}}});
+    const World world(s);
+    for (double x = -1; x <= 5; x += 0.25) {
+        for (double y : {-3.0, 0.0, 0.5}) {
+            const Ray r{{0, 0, 0}, normalize(Vec3{x, y, 5})};
+            for (double tmax : {2.0, 6.0, 100.0}) {
+                EXPECT_EQ(occluded(world.data(), r, tmax), shadow(world, r, tmax).x == 0)
+                    << x << " " << y << " " << tmax;
+            }
+        }
+    }
 }
 
 TEST(Intersection, BlockerHintChangesOnlyTheSpeed) {

@@ -131,7 +131,7 @@ TEST(World, AMillionTriangleMeshLoadsAndRenders) {
     s.lights.push_back(PointLight{{-3, 4, -2}});
     const World world(s);
     EXPECT_EQ(world.info().triangles, 2u * 708 * 708);
-    EXPECT_LT(world.data().bvh.depth(), Bvh::kStackSize);
+    EXPECT_GT(world.data().triangle_blocks.size(), world.info().triangles / 4);
     const RenderResult r = render(world);
     EXPECT_EQ(r.stats.camera_hits, 48u * 48);  // the terrain fills the view
     EXPECT_GT(r.image.at(32, 24).x, 0);

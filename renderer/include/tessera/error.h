@@ -9,6 +9,7 @@ namespace tessera {
 enum class ErrorCode {
     malformed_json,  // the text is not JSON; line and column say where it stops being JSON
     invalid_scene,   // well-formed, but breaks a rule of the scene format; path says where
+    malformed_nff,   // an NFF file that cannot be read; line says where
 };
 
 // Name of the code as the HTTP API writes it ("malformed_json", "invalid_scene").

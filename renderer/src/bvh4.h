@@ -1,0 +1,110 @@
+// The 4-wide BVH the tracer traverses: each node holds the boxes of up to four children in
+// single precision, laid out for one SSE test of all four against a ray. It is made by
+// collapsing the binary SAH tree of bvh.h (Wald, Benthin, Boulos, "Getting Rid of Packets",
+// 2008; the layout of Embree's BVH4).
+#pragma once
+
+#include <immintrin.h>
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include "aabb.h"
+#include "bvh.h"
+#include "float_bounds.h"
+#include "ray.h"
+
+namespace tessera::detail {
+
+struct alignas(64) Bvh4Node {
+    float lo[3][4];  // [axis][child]; an empty slot has lo = +inf, hi = -inf
+    float hi[3][4];
+    std::uint32_t child[4];  // a node index, or a leaf (kLeafBit | first << 4 | count)
+    std::uint32_t pad[4];
+
+    static constexpr std::uint32_t kLeafBit = 0x80000000u;
+    static constexpr std::uint32_t kEmpty = kLeafBit;  // a leaf of no items
+    static bool is_leaf(std::uint32_t c) { return (c & kLeafBit) != 0; }
+    static std::uint32_t leaf(std::uint32_t first, std::uint32_t count) {
+        return kLeafBit | first << 4 | count;
+    }
+    static std::uint32_t leaf_first(std::uint32_t c) { return (c & ~kLeafBit) >> 4; }
+    static std::uint32_t leaf_count(std::uint32_t c) { return c & 15u; }
+};
+static_assert(sizeof(Bvh4Node) == 128);
+
+class Bvh4 {
+  public:
+    // Most items of one leaf (the binary tree's leaves hold at most Bvh::kMaxLeaf primitives,
+    // and grouping into triangle blocks only lowers the count).
+    static constexpr std::uint32_t kMaxLeafItems = 15;
+    // A node pushes at most three entries, once per level.
+    static constexpr int kStackSize = Bvh::kDepthBound * 3;
+
+    // Collapses `bvh`. emit_leaf(first, count) is called for each binary leaf, in order, with
+    // the range of bvh.order() it covers, and returns the range of items it became.
+    struct ItemRange {
+        std::uint32_t first, count;
+    };
+    static Bvh4 collapse(const Bvh& bvh,
+                         const std::function<ItemRange(std::uint32_t, std::uint32_t)>& emit_leaf);
+
+    const std::vector<Bvh4Node>& nodes() const { return nodes_; }
+    bool empty() const { return nodes_.empty(); }
+
+  private:
+    std::vector<Bvh4Node> nodes_;
+};
+
+// A ray prepared for box tests in single precision, and still conservative for the double
+// ray it stands for: the origin is rounded down or up per axis, whichever makes the near
+// distance smaller and the far one larger, and the interval is widened by the rounding of the
+// test itself (Ize, "Robust BVH Ray Traversal", JCGT 2013). So no box the double ray enters is
+// ever missed.
+struct BoxRay {
+    __m128 near_origin[3], far_origin[3], inv_dir[3];
+    int near_is_lo[3];
+
+    explicit BoxRay(const Ray& r) {
+        // One single-precision division for all three reciprocals: two roundings (of the
+        // direction, then of its reciprocal), covered with the others by the widening below.
+        alignas(16) float inv_d[4];
+        _mm_store_ps(inv_d,
+                     _mm_div_ps(_mm_set1_ps(1.0f), _mm_set_ps(1.0f, static_cast<float>(r.dir.z),
+                                                              static_cast<float>(r.dir.y),
+                                                              static_cast<float>(r.dir.x))));
+        for (int a = 0; a < 3; ++a) {
+            const float down = float_down(r.origin[a]), up = float_up(r.origin[a]);
+            const float inv = inv_d[a];
+            near_is_lo[a] = !(inv < 0);
+            near_origin[a] = _mm_set1_ps(near_is_lo[a] ? up : down);
+            far_origin[a] = _mm_set1_ps(near_is_lo[a] ? down : up);
+            inv_dir[a] = _mm_set1_ps(inv);
+        }
+    }
+};
+
+// Entry distances of the ray into the node's four boxes (in `tnear`), and the mask of those
+// it enters before `tmax`. NaN (0 * inf, an origin on a slab of a ray along it) is ignored.
+inline int hit_children(const Bvh4Node& n, const BoxRay& r, __m128 tmax, __m128& tnear) {
+    __m128 t0 = _mm_setzero_ps(), t1 = tmax;
+    for (int a = 0; a < 3; ++a) {
+        const __m128 near_bound = _mm_load_ps(r.near_is_lo[a] ? n.lo[a] : n.hi[a]);
+        const __m128 far_bound = _mm_load_ps(r.near_is_lo[a] ? n.hi[a] : n.lo[a]);
+        const __m128 tn = _mm_mul_ps(_mm_sub_ps(near_bound, r.near_origin[a]), r.inv_dir[a]);
+        const __m128 tf = _mm_mul_ps(_mm_sub_ps(far_bound, r.far_origin[a]), r.inv_dir[a]);
+        // maxps / minps return the second operand when the first is NaN.
+        t0 = _mm_max_ps(tn, t0);
+        t1 = _mm_min_ps(tf, t1);
+    }
+    // Widen by the rounding of the subtraction, the product and the reciprocal.
+    t0 = _mm_mul_ps(t0, _mm_set1_ps(1 - 2 * gamma_f(3)));
+    t1 = _mm_mul_ps(t1, _mm_set1_ps(1 + 2 * gamma_f(3)));
+    tnear = t0;
+    return _mm_movemask_ps(_mm_cmple_ps(t0, t1));
+}
+
+}  // namespace tessera::detail
