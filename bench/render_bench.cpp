@@ -2,8 +2,9 @@
 //
 //   render_bench [--size WxH] [--threads 1,2] [--repeat N] [--csv FILE] SCENE.json...
 //
-// Each configuration is rendered `repeat` times after one warm-up; the table gives the
-// median trace time (the library's own clock: tiles traced, no parsing, building or encoding).
+// Each configuration is rendered `repeat` times after one warm-up; the table gives the best
+// trace time (the library's own clock: tiles traced, no parsing, building or encoding): on a
+// shared machine the fastest run is the one least disturbed by others.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -104,15 +105,14 @@ int main(int argc, char** argv) {
                 ms.push_back(result.stats.ms);
                 rays = result.stats.rays();
             }
-            std::sort(ms.begin(), ms.end());
-            const double median = ms[ms.size() / 2];
-            const double mrays = rays / median / 1e3;
+            const double best = *std::min_element(ms.begin(), ms.end());
+            const double mrays = rays / best / 1e3;
             std::printf("%-16s %5dx%-5d %7d %10.1f %12llu %10.2f %9.1f\n", name.c_str(), o.width,
-                        o.height, threads, median, static_cast<unsigned long long>(rays), mrays,
+                        o.height, threads, best, static_cast<unsigned long long>(rays), mrays,
                         world.info().build_ms);
             if (csv) {
                 std::fprintf(csv, "%s,%d,%d,%d,%.3f,%llu,%.3f,%.3f\n", name.c_str(), o.width,
-                             o.height, threads, median, static_cast<unsigned long long>(rays),
+                             o.height, threads, best, static_cast<unsigned long long>(rays),
                              mrays, world.info().build_ms);
             }
         }

@@ -29,7 +29,8 @@ Expected<Scene, SceneError> parse_scene_text(std::string_view text, std::string_
 // The scene set up for the SPD test procedure, for comparing ray counts with published ones:
 // one more pixel each way with the field of view widened by half a pixel on every side, so
 // that the new pixel centres lie where the old pixel corners were (512 x 512 becomes 513 x 513
-// eye rays through the corners); max_depth 5, no weight cut-off, one sample, no adaptive
+// eye rays through the corners); SPD depth 5 (max_depth 4: SPD counts the eye ray as level 1),
+// no weight cut-off, one sample, no adaptive
 // sampling. Works for any valid scene, JSON or NFF.
 Scene spd_procedure(Scene scene);
 
