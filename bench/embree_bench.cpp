@@ -340,96 +340,101 @@ int main(int argc, char** argv) {
                      "tessera_build_s,embree_build_s,build_ratio,tessera_bytes_per_tri,"
                      "embree_bytes_per_tri,peak_rss_mb,hit_mismatch,occlusion_mismatch\n");
     }
-    std::printf("%8s %12s %12s %12s %9s %9s %10s\n", "threads", "tessera s", "embree1 s",
-                "embree16 s", "ratio1", "ratio16", "Mrays/s");
+    // The six workloads, each a function of a range of rays.
+    const tessera::detail::WorldData& wd = world.data();
+    // Primary rays as the renderer traces them: 4x4 pixel blocks as packets.
+    auto tessera_primary = [&](std::size_t b, std::size_t e) {
+        tessera::detail::Hit packet_hits[16];
+        bool found[16];
+        for (std::size_t i = b; i < e; i += 16) {
+            tessera::detail::closest_hits(wd, &rays.primary[i],
+                                          static_cast<int>(std::min<std::size_t>(16, e - i)),
+                                          packet_hits, found);
+        }
+    };
+    // Shadow rays one by one, as the renderer traces them (their origins spread too much
+    // for packets to pay: measured slower than single rays on the 1M-triangle terrain).
+    auto tessera_shadow = [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i)
+            tessera::detail::occluded(wd, rays.shadow[i], rays.shadow_tmax[i]);
+    };
+    auto embree1_primary = [&](std::size_t b, std::size_t e) {
+        RTCIntersectContext c;
+        rtcInitIntersectContext(&c);
+        for (std::size_t i = b; i < e; ++i) {
+            RTCRayHit rh;
+            to_embree(rays.primary[i], std::numeric_limits<double>::infinity(), rh.ray);
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(embree.scene, &c, &rh);
+        }
+    };
+    auto embree1_shadow = [&](std::size_t b, std::size_t e) {
+        RTCIntersectContext c;
+        rtcInitIntersectContext(&c);
+        for (std::size_t i = b; i < e; ++i) {
+            RTCRay r;
+            to_embree(rays.shadow[i], rays.shadow_tmax[i], r, kEmbreeShadowTnear);
+            rtcOccluded1(embree.scene, &c, &r);
+        }
+    };
+    auto pack = [&](const std::vector<tessera::detail::Ray>& src, const double* tmax, std::size_t b,
+                    std::size_t e, RTCRayHit16& p, int* valid) {
+        for (std::size_t k = 0; k < 16; ++k) {
+            const std::size_t i = b + k < e ? b + k : b;
+            valid[k] = b + k < e ? -1 : 0;
+            RTCRay r;
+            to_embree(src[i], tmax ? tmax[i] : 1e39, r, tmax ? kEmbreeShadowTnear : 0.0f);
+            p.ray.org_x[k] = r.org_x;
+            p.ray.org_y[k] = r.org_y;
+            p.ray.org_z[k] = r.org_z;
+            p.ray.dir_x[k] = r.dir_x;
+            p.ray.dir_y[k] = r.dir_y;
+            p.ray.dir_z[k] = r.dir_z;
+            p.ray.tnear[k] = r.tnear;
+            p.ray.tfar[k] = r.tfar;
+            p.ray.time[k] = 0;
+            p.ray.mask[k] = 0xffffffffu;
+            p.ray.id[k] = 0;
+            p.ray.flags[k] = 0;
+            p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        }
+    };
+    auto embree16_primary = [&](std::size_t b, std::size_t e) {
+        RTCIntersectContext c;
+        rtcInitIntersectContext(&c);
+        alignas(64) RTCRayHit16 p;
+        alignas(64) int valid[16];
+        for (std::size_t i = b; i < e; i += 16) {
+            pack(rays.primary, nullptr, i, std::min(e, i + 16), p, valid);
+            rtcIntersect16(valid, embree.scene, &c, &p);
+        }
+    };
+    auto embree16_shadow = [&](std::size_t b, std::size_t e) {
+        RTCIntersectContext c;
+        rtcInitIntersectContext(&c);
+        alignas(64) RTCRayHit16 p;
+        alignas(64) int valid[16];
+        for (std::size_t i = b; i < e; i += 16) {
+            pack(rays.shadow, rays.shadow_tmax.data(), i, std::min(e, i + 16), p, valid);
+            rtcOccluded16(valid, embree.scene, &c, &p.ray);
+        }
+    };
+
+    std::printf("%7s | %-21s | %-21s | %-21s | %7s %7s\n", "", "tessera s", "embree 1-ray s",
+                "embree 16-ray s", "ratio", "ratio");
+    std::printf("%7s | %10s %10s | %10s %10s | %10s %10s | %7s %7s\n", "threads", "primary",
+                "shadow", "primary", "shadow", "primary", "shadow", "vs 1", "vs 16");
     for (int threads : o.threads) {
-        const double tessera_s = best_of(o.repeat, [&] {
-            return timed(np, threads,
-                         [&](std::size_t b, std::size_t e) {
-                             tessera::detail::Hit hit;
-                             for (std::size_t i = b; i < e; ++i)
-                                 tessera::detail::closest_hit(world.data(), rays.primary[i], hit);
-                         }) +
-                   timed(ns, threads, [&](std::size_t b, std::size_t e) {
-                       for (std::size_t i = b; i < e; ++i)
-                           tessera::detail::occluded(world.data(), rays.shadow[i],
-                                                     rays.shadow_tmax[i]);
-                   });
-        });
-        const double embree1_s = best_of(o.repeat, [&] {
-            return timed(np, threads,
-                         [&](std::size_t b, std::size_t e) {
-                             RTCIntersectContext c;
-                             rtcInitIntersectContext(&c);
-                             for (std::size_t i = b; i < e; ++i) {
-                                 RTCRayHit rh;
-                                 to_embree(rays.primary[i], std::numeric_limits<double>::infinity(),
-                                           rh.ray);
-                                 rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                                 rtcIntersect1(embree.scene, &c, &rh);
-                             }
-                         }) +
-                   timed(ns, threads, [&](std::size_t b, std::size_t e) {
-                       RTCIntersectContext c;
-                       rtcInitIntersectContext(&c);
-                       for (std::size_t i = b; i < e; ++i) {
-                           RTCRay r;
-                           to_embree(rays.shadow[i], rays.shadow_tmax[i], r, kEmbreeShadowTnear);
-                           rtcOccluded1(embree.scene, &c, &r);
-                       }
-                   });
-        });
-        const double embree16_s = best_of(o.repeat, [&] {
-            auto pack = [&](const std::vector<tessera::detail::Ray>& src, const double* tmax,
-                            std::size_t b, std::size_t e, RTCRayHit16& p, int* valid) {
-                for (std::size_t k = 0; k < 16; ++k) {
-                    const std::size_t i = b + k;
-                    valid[k] = i < e ? -1 : 0;
-                    RTCRay r;
-                    to_embree(src[i < e ? i : b], tmax ? tmax[i < e ? i : b] : 1e39, r,
-                              tmax ? kEmbreeShadowTnear : 0.0f);
-                    p.ray.org_x[k] = r.org_x;
-                    p.ray.org_y[k] = r.org_y;
-                    p.ray.org_z[k] = r.org_z;
-                    p.ray.dir_x[k] = r.dir_x;
-                    p.ray.dir_y[k] = r.dir_y;
-                    p.ray.dir_z[k] = r.dir_z;
-                    p.ray.tnear[k] = 0;
-                    p.ray.tfar[k] = r.tfar;
-                    p.ray.time[k] = 0;
-                    p.ray.mask[k] = 0xffffffffu;
-                    p.ray.id[k] = 0;
-                    p.ray.flags[k] = 0;
-                    p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-                }
-            };
-            return timed(np, threads,
-                         [&](std::size_t b, std::size_t e) {
-                             RTCIntersectContext c;
-                             rtcInitIntersectContext(&c);
-                             alignas(64) RTCRayHit16 p;
-                             alignas(64) int valid[16];
-                             for (std::size_t i = b; i < e; i += 16) {
-                                 pack(rays.primary, nullptr, i, std::min(e, i + 16), p, valid);
-                                 rtcIntersect16(valid, embree.scene, &c, &p);
-                             }
-                         }) +
-                   timed(ns, threads, [&](std::size_t b, std::size_t e) {
-                       RTCIntersectContext c;
-                       rtcInitIntersectContext(&c);
-                       alignas(64) RTCRayHit16 p;
-                       alignas(64) int valid[16];
-                       for (std::size_t i = b; i < e; i += 16) {
-                           pack(rays.shadow, rays.shadow_tmax.data(), i, std::min(e, i + 16), p,
-                                valid);
-                           rtcOccluded16(valid, embree.scene, &c, &p.ray);
-                       }
-                   });
-        });
+        auto measure = [&](auto& body, std::size_t count) {
+            return best_of(o.repeat, [&] { return timed(count, threads, body); });
+        };
+        const double tp = measure(tessera_primary, np), ts = measure(tessera_shadow, ns);
+        const double e1p = measure(embree1_primary, np), e1s = measure(embree1_shadow, ns);
+        const double e16p = measure(embree16_primary, np), e16s = measure(embree16_shadow, ns);
+        const double tessera_s = tp + ts, embree1_s = e1p + e1s, embree16_s = e16p + e16s;
+        std::printf("%7d | %10.4f %10.4f | %10.4f %10.4f | %10.4f %10.4f | %7.2f %7.2f\n", threads,
+                    tp, ts, e1p, e1s, e16p, e16s, tessera_s / embree1_s, tessera_s / embree16_s);
         const double total_rays = static_cast<double>(np + ns);
-        std::printf("%8d %12.4f %12.4f %12.4f %9.2f %9.2f %10.2f\n", threads, tessera_s, embree1_s,
-                    embree16_s, tessera_s / embree1_s, tessera_s / embree16_s,
-                    total_rays / tessera_s / 1e6);
         if (csv) {
             std::fprintf(
                 csv, "%ld,%d,%.0f,%.5f,%.5f,%.5f,%.3f,%.3f,%.4f,%.4f,%.3f,%.1f,%.1f,%.0f,%zu,%zu\n",

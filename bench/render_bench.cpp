@@ -112,8 +112,8 @@ int main(int argc, char** argv) {
                         world.info().build_ms);
             if (csv) {
                 std::fprintf(csv, "%s,%d,%d,%d,%.3f,%llu,%.3f,%.3f\n", name.c_str(), o.width,
-                             o.height, threads, best, static_cast<unsigned long long>(rays),
-                             mrays, world.info().build_ms);
+                             o.height, threads, best, static_cast<unsigned long long>(rays), mrays,
+                             world.info().build_ms);
             }
         }
     }

@@ -68,6 +68,7 @@ struct BoxRay {
     __m128 near_origin[3], far_origin[3], inv_dir[3];
     int near_is_lo[3];
 
+    BoxRay() = default;
     explicit BoxRay(const Ray& r) {
         // One single-precision division for all three reciprocals: two roundings (of the
         // direction, then of its reciprocal), covered with the others by the widening below.

@@ -6,6 +6,7 @@
 #include <cassert>
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 
 #include "portable_math.h"
 
@@ -147,9 +148,20 @@ std::vector<std::uint8_t> to_8bit(const Image& image, Transfer transfer) {
     // which the compiler would then reload at every step.
     const float* rgb = image.data();
     std::uint8_t* out = bytes.data();
-    for (std::size_t i = 0; i < n; ++i) {
-        out[i] = table(rgb[i]);
+    auto convert = [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i)
+            out[i] = table(rgb[i]);
+    };
+    // A large image in two halves at once: it is most of the time of encoding a PNG, and the
+    // values do not depend on each other.
+    constexpr std::size_t kParallelAbove = 3 << 20;
+    if (n < kParallelAbove || std::thread::hardware_concurrency() < 2) {
+        convert(0, n);
+        return bytes;
     }
+    std::thread other(convert, n / 2, n);
+    convert(0, n / 2);
+    other.join();
     return bytes;
 }
 

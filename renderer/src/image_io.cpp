@@ -8,21 +8,31 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <new>
 #include <stdexcept>
 
 namespace {
 
-// stb's own deflate is slow and compresses poorly. libdeflate's level 6 (its default) takes
-// ~20 ms for a 1920x1080 render; level 9 is 5-8% smaller but takes 7x as long, level 3 is
-// 9% larger for 7 ms less.
-constexpr int kDeflateLevel = 6;
+// stb's own deflate is slow and compresses poorly. libdeflate on the Sub-filtered rows of the
+// Whitted scene at 1920x1080, measured: level 1 17 ms and 252 kB, level 2 13 ms and 247 kB,
+// level 4 14 ms and 238 kB, level 6 (its default) 22 ms and 223 kB. Level 2 is the fastest,
+// for 11% more bytes than level 6: a render service encodes every image it answers, and
+// the encoding should stay a small part of the time of the render.
+constexpr int kDeflateLevel = 2;
 
 // stb_image_write calls this for the IDAT stream and frees the result with STBIW_FREE
 // (free), so the buffer must come from malloc.
 unsigned char* zlib_compress(const unsigned char* data, int data_len, int* out_len,
                              int /*stb's level, unused*/) {
-    libdeflate_compressor* compressor = libdeflate_alloc_compressor(kDeflateLevel);
+    // One compressor per thread, kept: allocating one (hundreds of kB of tables) per image
+    // costs a millisecond.
+    struct Free {
+        void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
+    };
+    thread_local std::unique_ptr<libdeflate_compressor, Free> kept(
+        libdeflate_alloc_compressor(kDeflateLevel));
+    libdeflate_compressor* compressor = kept.get();
     if (compressor == nullptr) return nullptr;
     const std::size_t bound =
         libdeflate_zlib_compress_bound(compressor, static_cast<std::size_t>(data_len));
@@ -32,7 +42,6 @@ unsigned char* zlib_compress(const unsigned char* data, int data_len, int* out_l
         written = libdeflate_zlib_compress(compressor, data, static_cast<std::size_t>(data_len),
                                            out, bound);
     }
-    libdeflate_free_compressor(compressor);
     if (written == 0 || written > INT_MAX) {
         std::free(out);
         return nullptr;

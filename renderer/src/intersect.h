@@ -6,6 +6,7 @@
 
 #include "ray.h"
 #include "surface.h"
+#include "traversal.h"
 #include "world_data.h"
 
 namespace tessera::detail {
@@ -19,6 +20,11 @@ struct Hit {
 // The closest hit at t > 0 (the ray starts at an offset origin, never on a surface).
 bool closest_hit(const WorldData& world, const Ray& ray, Hit& hit);
 
+// The closest hits of `count` (at most kPacketSize) rays, found[i] telling whether ray i hit
+// anything: the same answers as closest_hit() ray by ray. Coherent rays (a block of camera
+// rays) share the work of the upper tree; incoherent ones fall back to one ray at a time.
+void closest_hits(const WorldData& world, const Ray* rays, int count, Hit* hits, bool* found);
+
 // The surface at a hit of `ray`, with its point recomputed from the primitive itself (not
 // from origin + t * direction, whose error grows with the length of the ray).
 Surface surface_at(const WorldData& world, const Ray& ray, const Hit& hit);
@@ -26,6 +32,11 @@ Surface surface_at(const WorldData& world, const Ray& ray, const Hit& hit);
 // Whether any surface lies on the ray in (0, tmax): the shadow test when every material is
 // opaque, where transmittance() would give exactly 0 or 1.
 bool occluded(const WorldData& world, const Ray& ray, double tmax);
+
+// occluded() for `count` (at most kPacketSize) rays, each with its own limit: the same
+// answers, sharing the traversal when the rays are coherent (shadow rays of neighbouring
+// points toward one light).
+void occluded(const WorldData& world, const Ray* rays, const double* tmax, int count, bool* out);
 
 // An opaque primitive that blocked a recent shadow ray toward the same light: shadow rays from
 // nearby points are likely blocked by it too, and testing it first spares the traversal.

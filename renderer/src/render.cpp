@@ -8,56 +8,13 @@
 #include <string>
 #include <thread>
 
-#include "hash.h"
-#include "sampler.h"
+#include "pixel_block.h"
 #include "shading.h"
 #include "tiles.h"
 #include "world_data.h"
 
 namespace tessera {
 namespace {
-
-using detail::hash;
-
-// Label of the camera sample patterns among a pixel's keys.
-constexpr std::uint64_t kCameraPattern = 0xca3e7aull;
-
-double luminance(const Color& c) {
-    return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
-}
-
-// The estimate of one pixel: the mean of its camera samples. With `adaptive`, samples come in
-// batches of `samples` until the standard error of the mean luminance is at most the
-// threshold, or max_samples are taken. Everything here depends on the pixel alone.
-Color estimate_pixel(const detail::WorldData& w, detail::Tracer& tracer, int x, int y) {
-    const RenderSettings& s = w.settings;
-    const std::uint64_t pixel =
-        hash(s.seed, static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y));
-    if (s.samples == 1 && !s.adaptive) {
-        return tracer.trace_camera(w.camera.ray(x + 0.5, y + 0.5), hash(pixel, 0));
-    }
-    const int limit = s.adaptive ? s.adaptive->max_samples : s.samples;
-    Color sum;
-    int n = 0;
-    double mean = 0, m2 = 0;  // Welford's running variance of the luminance
-    for (std::uint64_t batch = 0; n < limit; ++batch) {
-        const auto count = static_cast<std::uint32_t>(std::min(s.samples, limit - n));
-        const std::uint64_t pattern = hash(pixel, kCameraPattern, batch);
-        for (std::uint32_t k = 0; k < count; ++k) {
-            detail::Point2 p{0.5, 0.5};
-            if (s.samples > 1 || batch > 0) p = detail::sample_2d(s.sampler, pattern, k, count);
-            const Color c = tracer.trace_camera(w.camera.ray(x + p.x, y + p.y), hash(pixel, n));
-            sum += c;
-            ++n;
-            const double l = luminance(c), delta = l - mean;
-            mean += delta / n;
-            m2 += delta * (l - mean);
-        }
-        if (!s.adaptive) break;
-        if (n >= 2 && std::sqrt(m2 / (n - 1) / n) <= s.adaptive->threshold) break;
-    }
-    return sum / n;
-}
 
 void check_region(const Region& r, const ImageSpec& image) {
     if (r.width <= 0 || r.height <= 0 || r.x < 0 || r.y < 0 || r.x > image.width - r.width ||
@@ -101,13 +58,24 @@ RenderResult render(const World& world, const RenderOptions& options) {
     detail::run_tiles(tiles.size(), threads, [&](std::size_t index, int worker) {
         const Region& tile = tiles[index];
         detail::Tracer tracer(w, worker_stats[worker]);
-        for (int y = tile.y; y < tile.y + tile.height; ++y) {
+        // Blocks of 4 x 4 pixels, whose camera rays are traced as packets; a row of blocks at
+        // a time between checks of the cancel flag.
+        constexpr int kSide = detail::kBlockSide;
+        for (int y = tile.y; y < tile.y + tile.height; y += kSide) {
             if (options.cancel && options.cancel->load(std::memory_order_relaxed)) {
                 cancelled = true;
                 return false;
             }
-            for (int x = tile.x; x < tile.x + tile.width; ++x) {
-                result.image.set(x - region.x, y - region.y, estimate_pixel(w, tracer, x, y));
+            const int h = std::min(kSide, tile.y + tile.height - y);
+            for (int x = tile.x; x < tile.x + tile.width; x += kSide) {
+                const int wd = std::min(kSide, tile.x + tile.width - x);
+                Color block[kSide * kSide];
+                detail::estimate_block(w, tracer, x, y, wd, h, block);
+                for (int j = 0; j < h; ++j) {
+                    for (int i = 0; i < wd; ++i) {
+                        result.image.set(x + i - region.x, y + j - region.y, block[j * wd + i]);
+                    }
+                }
             }
         }
         if (options.on_tile) {

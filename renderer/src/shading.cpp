@@ -26,11 +26,15 @@ Tracer::Tracer(const WorldData& world, RenderStats& stats)
 }
 
 Color Tracer::trace_camera(const Ray& ray, std::uint64_t key) {
-    ++stats_.camera_rays;
     Hit hit;
-    if (!closest_hit(world_, ray, hit)) return world_.settings.background;
+    return shade_camera(ray, closest_hit(world_, ray, hit) ? &hit : nullptr, key);
+}
+
+Color Tracer::shade_camera(const Ray& ray, const Hit* hit, std::uint64_t key) {
+    ++stats_.camera_rays;
+    if (!hit) return world_.settings.background;
     ++stats_.camera_hits;
-    return shade(ray, surface_at(world_, ray, hit), 0, 1.0, key);
+    return shade(ray, surface_at(world_, ray, *hit), 0, 1.0, key);
 }
 
 Color Tracer::trace(const Ray& ray, int depth, double weight, std::uint64_t key) {

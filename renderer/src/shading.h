@@ -25,6 +25,10 @@ class Tracer {
     // seed, the pixel and the sample index, and each child ray derives its own from it.
     Color trace_camera(const Ray& ray, std::uint64_t key);
 
+    // The same, for a camera ray whose closest hit is already known (from a packet):
+    // `hit` is null for a ray that hit nothing.
+    Color shade_camera(const Ray& ray, const Hit* hit, std::uint64_t key);
+
   private:
     Color trace(const Ray& ray, int depth, double weight, std::uint64_t key);
     Color shade(const Ray& ray, const Surface& surface, int depth, double weight,

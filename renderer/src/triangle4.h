@@ -54,8 +54,9 @@ inline void local_origin(const Vec3& origin, const Vec3& anchor, float out[3]) {
         out[i] = static_cast<float>(origin[i] - anchor[i]);
 }
 
-// Per lane: the hit parameter t in (0, tmax) and the barycentric weights of vertices 1 and 2.
-// Returns the mask of lanes that hit (bit i for lane i).
+// Per lane: the hit parameter t in (0, tmax] and the barycentric weights of vertices 1 and 2.
+// Returns the mask of lanes that hit (bit i for lane i). With t_out null, only the mask: an
+// occlusion test needs no division.
 inline int intersect4(const Triangle4& b, const float o[3], const ShearRay& r, float tmax,
                       float t_out[4], float b1_out[4], float b2_out[4]) {
     const __m128 ox = _mm_set1_ps(o[r.kx]), oy = _mm_set1_ps(o[r.ky]), oz = _mm_set1_ps(o[r.kz]);
@@ -93,11 +94,8 @@ inline int intersect4(const Triangle4& b, const float o[3], const ShearRay& r, f
                        _mm_and_ps(_mm_cmpgt_ps(t_signed, zero),
                                   _mm_cmple_ps(t_signed, _mm_mul_ps(_mm_set1_ps(tmax), det_abs))));
     if (_mm_movemask_ps(valid) == 0) return 0;
-    // A true division, not the reciprocal estimate: rcpps rounds differently on different
-    // CPUs, and every machine must find the same hits.
-    const __m128 inv_det = _mm_div_ps(_mm_set1_ps(1.0f), det);
-    const __m128 t = _mm_mul_ps(t_scaled, inv_det);
-    // Reject t below the rounding error of its own computation.
+    // Reject hits closer than the rounding error of t itself (pbrt-v4's delta_t, times |det|
+    // on both sides: t > delta_t is t_signed > bound, and needs no division).
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
     auto vabs = [&](__m128 x) { return _mm_and_ps(x, abs_mask); };
     const __m128 max_zt = _mm_max_ps(_mm_max_ps(vabs(az), vabs(bz)), vabs(cz));
@@ -112,16 +110,18 @@ inline int intersect4(const Triangle4& b, const float o[3], const ShearRay& r, f
                               _mm_mul_ps(delta_y, max_xt)),
                    _mm_mul_ps(delta_x, max_yt)));
     const __m128 max_e = _mm_max_ps(_mm_max_ps(vabs(u), vabs(v)), vabs(w));
-    const __m128 delta_t = _mm_mul_ps(
-        _mm_mul_ps(_mm_set1_ps(3.0f), _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(gamma_f(3)),
-                                                                       _mm_mul_ps(max_e, max_zt)),
-                                                            _mm_mul_ps(delta_e, max_zt)),
-                                                 _mm_mul_ps(delta_z, max_e))),
-        vabs(inv_det));
-    valid = _mm_and_ps(valid, _mm_cmpgt_ps(t, delta_t));
+    const __m128 bound = _mm_mul_ps(
+        _mm_set1_ps(3.0f),
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(gamma_f(3)), _mm_mul_ps(max_e, max_zt)),
+                              _mm_mul_ps(delta_e, max_zt)),
+                   _mm_mul_ps(delta_z, max_e)));
+    valid = _mm_and_ps(valid, _mm_cmpgt_ps(t_signed, bound));
     const int mask = _mm_movemask_ps(valid);
-    if (mask == 0) return 0;
-    _mm_storeu_ps(t_out, t);
+    if (mask == 0 || t_out == nullptr) return mask;
+    // A true division, not the reciprocal estimate: rcpps rounds differently on different
+    // CPUs, and every machine must find the same hits.
+    const __m128 inv_det = _mm_div_ps(_mm_set1_ps(1.0f), det);
+    _mm_storeu_ps(t_out, _mm_mul_ps(t_scaled, inv_det));
     _mm_storeu_ps(b1_out, _mm_mul_ps(v, inv_det));
     _mm_storeu_ps(b2_out, _mm_mul_ps(w, inv_det));
     return mask;

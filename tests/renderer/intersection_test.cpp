@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "intersect.h"
 #include "plane_shape.h"
@@ -286,6 +287,63 @@ TEST(Intersection, OccludedAgreesWithTransmittanceForOpaqueScenes) {
             }
         }
     }
+}
+
+TEST(Intersection, PacketsGiveEachRayItsOwnAnswer) {
+    // A mesh, spheres, a polygon and a plane; camera-like packets (shared origin), packets
+    // of spread origins, and incoherent ones (mixed direction signs: the fallback).
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    Scene s;
+    Mesh m;
+    for (int j = 0; j <= 20; ++j) {
+        for (int i = 0; i <= 20; ++i)
+            m.positions.push_back({i * 0.2 - 2, 0.3 * std::sin(i + j), j * 0.2});
+    }
+    for (std::uint32_t j = 0; j < 20; ++j) {
+        for (std::uint32_t i = 0; i < 20; ++i) {
+            const std::uint32_t a = j * 21 + i;
+            m.triangles.push_back({a, a + 1, a + 22});
+            m.triangles.push_back({a, a + 22, a + 21});
+        }
+    }
+    s.objects.push_back(m);
+    s.objects.push_back(Sphere{{0.5, 0.5, 2}, 0.4});
+    s.objects.push_back(Plane{{0, -1, 0}, {0, 1, 0}});
+    s.objects.push_back(tessera::Polygon{{{-1, 0, 3}, {1, 0, 3}, {1, 1, 3}, {-1, 1, 3}}});
+    const World world(s);
+    int hits = 0, blocked = 0;
+    for (int packet = 0; packet < 300; ++packet) {
+        Ray rays[kPacketSize];
+        double tmax[kPacketSize];
+        const Vec3 eye{u(rng), 2 + u(rng), -3};
+        const Vec3 aim = normalize(Vec3{u(rng) * 0.3, -0.4, 1});
+        for (int i = 0; i < kPacketSize; ++i) {
+            const Vec3 origin = packet % 3 == 1 ? eye + Vec3{u(rng), u(rng), u(rng)} * 0.1 : eye;
+            const Vec3 dir = packet % 3 == 2 ? normalize(Vec3{u(rng), u(rng), u(rng)})
+                                             : normalize(aim + Vec3{u(rng), u(rng), 0} * 0.05);
+            rays[i] = {origin, dir};
+            tmax[i] = 1 + 4 * std::fabs(u(rng));
+        }
+        Hit packet_hits[kPacketSize];
+        bool found[kPacketSize], occ[kPacketSize];
+        closest_hits(world.data(), rays, kPacketSize, packet_hits, found);
+        occluded(world.data(), rays, tmax, kPacketSize, occ);
+        for (int i = 0; i < kPacketSize; ++i) {
+            Hit single;
+            ASSERT_EQ(found[i], closest_hit(world.data(), rays[i], single)) << packet << " " << i;
+            if (found[i]) {
+                EXPECT_EQ(packet_hits[i].t, single.t);
+                EXPECT_EQ(packet_hits[i].prim.bits, single.prim.bits);
+                EXPECT_EQ(packet_hits[i].b1, single.b1);
+                ++hits;
+            }
+            ASSERT_EQ(occ[i], occluded(world.data(), rays[i], tmax[i])) << packet << " " << i;
+            blocked += occ[i];
+        }
+    }
+    EXPECT_GT(hits, 1000);
+    EXPECT_GT(blocked, 200);  // both answers are exercised
 }
 
 TEST(Intersection, BlockerHintChangesOnlyTheSpeed) {

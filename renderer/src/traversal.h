@@ -1,0 +1,271 @@
+// Walking the 4-wide BVH: one ray, or a packet of coherent rays that share the work of the
+// upper levels. Both only decide which leaves a ray may reach; what happens in a leaf is the
+// caller's, so a packet gives each ray exactly the answer it would get alone.
+#pragma once
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+
+#include "bvh4.h"
+#include "ray.h"
+#include "triangle4.h"
+#include "world_data.h"
+
+namespace tessera::detail {
+
+// Most rays in a packet.
+inline constexpr int kPacketSize = 16;
+
+// The ray as the leaf tests want it: the double ray, its shear for the triangle blocks, and
+// the origin relative to the anchor of the last block tested (blocks of one object follow one
+// another in a leaf, so it is seldom recomputed). Both are made only when a block is met:
+// many rays meet none.
+class LeafRay {
+  public:
+    explicit LeafRay(const Ray& r) : ray(r) {}
+
+    const Ray& ray;
+
+    const ShearRay& shear() {
+        if (!shear_) shear_.emplace(ray.dir);
+        return *shear_;
+    }
+    const float* local_origin(const WorldData& w, std::uint32_t a) {
+        if (a != anchor_) {
+            anchor_ = a;
+            detail::local_origin(ray.origin, w.anchors[a], local_);
+        }
+        return local_;
+    }
+
+  private:
+    std::optional<ShearRay> shear_;
+    std::uint32_t anchor_ = 0xffffffffu;
+    float local_[3];
+};
+
+// An entry of a traversal stack: a child (node or leaf) and a lower bound of the distance at
+// which the ray, or some ray of the packet, enters it.
+struct TraversalEntry {
+    std::uint32_t child;
+    float tnear;
+};
+
+// Sorts the entered children of a node by entry distance, farthest first, into `out`;
+// returns their number. Empty leaves are dropped. The inner ones are prefetched: on a large
+// scene the traversal waits on memory more than it computes.
+inline int sort_children(const Bvh4Node* nodes, const Bvh4Node& node, int mask, const float tn[4],
+                         TraversalEntry out[4]) {
+    int n = 0;
+    for (; mask != 0; mask &= mask - 1) {
+        const int i = __builtin_ctz(static_cast<unsigned>(mask));
+        if (node.child[i] == Bvh4Node::kEmpty) continue;
+        if (!Bvh4Node::is_leaf(node.child[i])) {
+            const char* p = reinterpret_cast<const char*>(&nodes[node.child[i]]);
+            _mm_prefetch(p, _MM_HINT_T0);
+            _mm_prefetch(p + 64, _MM_HINT_T0);
+        }
+        const TraversalEntry e{node.child[i], tn[i]};
+        int j = n++;
+        for (; j > 0 && out[j - 1].tnear < e.tnear; --j)
+            out[j] = out[j - 1];
+        out[j] = e;
+    }
+    return n;
+}
+
+// The entered children of a node in the order of their slots, for a search that stops at the
+// first hit anywhere (an occlusion test gains nothing from sorting them).
+inline int gather_children(const Bvh4Node* nodes, const Bvh4Node& node, int mask,
+                           TraversalEntry out[4]) {
+    int n = 0;
+    for (; mask != 0; mask &= mask - 1) {
+        const int i = __builtin_ctz(static_cast<unsigned>(mask));
+        if (node.child[i] == Bvh4Node::kEmpty) continue;
+        if (!Bvh4Node::is_leaf(node.child[i])) {
+            const char* p = reinterpret_cast<const char*>(&nodes[node.child[i]]);
+            _mm_prefetch(p, _MM_HINT_T0);
+            _mm_prefetch(p + 64, _MM_HINT_T0);
+        }
+        out[n++] = {node.child[i], 0.0f};
+    }
+    return n;
+}
+
+// Walks the BVH for one ray: visit(first, count, tmax) for every leaf whose box the ray
+// enters before tmax, nearer boxes first when kNearestFirst; visit may shrink tmax, and
+// returns true to stop.
+template <bool kNearestFirst = true, class Visit>
+void traverse(const Bvh4& bvh, const Ray& ray, double& tmax, Visit&& visit) {
+    if (bvh.empty()) return;
+    const BoxRay box_ray(ray);
+    const Bvh4Node* nodes = bvh.nodes().data();
+    TraversalEntry stack[Bvh4::kStackSize + 3];  // room for the unconditional stores below
+    int top = 0;
+    TraversalEntry current{0, 0.0f};
+    for (;;) {
+        if (Bvh4Node::is_leaf(current.child)) {
+            if (visit(Bvh4Node::leaf_first(current.child), Bvh4Node::leaf_count(current.child),
+                      tmax)) {
+                return;
+            }
+        } else {
+            const Bvh4Node& node = nodes[current.child];
+            __m128 tnear4;
+            const int mask = hit_children(node, box_ray, _mm_set1_ps(float_up(tmax)), tnear4);
+            alignas(16) float tn[4];
+            _mm_store_ps(tn, tnear4);
+            TraversalEntry h[4] = {};
+            const int n = kNearestFirst ? sort_children(nodes, node, mask, tn, h)
+                                        : gather_children(nodes, node, mask, h);
+            if (n > 0) {
+                // All but the nearest wait on the stack: three unconditional stores (a loop
+                // here would become a call to memcpy); the nearest is visited next.
+                stack[top] = h[0];
+                stack[top + 1] = h[1];
+                stack[top + 2] = h[2];
+                top += n - 1;
+                current = h[n - 1];
+                continue;
+            }
+        }
+        // The next waiting entry the ray can still reach.
+        do {
+            if (top == 0) return;
+            current = stack[--top];
+        } while (kNearestFirst && current.tnear > float_up(tmax));
+    }
+}
+
+// A packet's rays as intervals for the box test: per axis, the origin that makes the near
+// distance smallest and the one that makes the far distance largest (from the rays' own
+// conservatively rounded origins), and the range of reciprocal directions. Every ray of the
+// packet has the same direction sign on every axis, so a ray's entry distance into a box is at
+// least the smallest product over the near-side interval and its exit at most the largest
+// over the far side: a box no ray can enter is rejected by one test for all of them.
+struct PacketFrustum {
+    __m128 near_origin[3], far_origin[3], inv_lo[3], inv_hi[3];
+    int near_is_lo[3];
+};
+
+// Whether the rays agree in sign on every axis (and none runs exactly along an axis plane),
+// as the interval test needs; fills the frustum if so.
+inline bool make_frustum(const BoxRay* rays, int count, PacketFrustum& f) {
+    for (int a = 0; a < 3; ++a) {
+        const int sign = rays[0].near_is_lo[a];
+        float near_o = _mm_cvtss_f32(rays[0].near_origin[a]);
+        float far_o = _mm_cvtss_f32(rays[0].far_origin[a]);
+        float lo = _mm_cvtss_f32(rays[0].inv_dir[a]), hi = lo;
+        for (int i = 0; i < count; ++i) {
+            const float inv = _mm_cvtss_f32(rays[i].inv_dir[a]);
+            if (rays[i].near_is_lo[a] != sign || !std::isfinite(inv)) return false;
+            lo = std::min(lo, inv);
+            hi = std::max(hi, inv);
+            // The near plane is closest seen from the origin farthest along the direction.
+            const float n = _mm_cvtss_f32(rays[i].near_origin[a]);
+            const float fo = _mm_cvtss_f32(rays[i].far_origin[a]);
+            near_o = sign ? std::max(near_o, n) : std::min(near_o, n);
+            far_o = sign ? std::min(far_o, fo) : std::max(far_o, fo);
+        }
+        f.near_is_lo[a] = sign;
+        f.near_origin[a] = _mm_set1_ps(near_o);
+        f.far_origin[a] = _mm_set1_ps(far_o);
+        f.inv_lo[a] = _mm_set1_ps(lo);
+        f.inv_hi[a] = _mm_set1_ps(hi);
+    }
+    return true;
+}
+
+// The boxes of `n` some ray of the packet may enter before `tmax`, and a lower bound of their
+// entry distances; widened by the same rounding as the single-ray test.
+inline int packet_hits_children(const Bvh4Node& n, const PacketFrustum& f, __m128 tmax,
+                                __m128& tnear) {
+    __m128 t0 = _mm_setzero_ps(), t1 = tmax;
+    for (int a = 0; a < 3; ++a) {
+        const __m128 near_bound = _mm_load_ps(f.near_is_lo[a] ? n.lo[a] : n.hi[a]);
+        const __m128 far_bound = _mm_load_ps(f.near_is_lo[a] ? n.hi[a] : n.lo[a]);
+        const __m128 dn = _mm_sub_ps(near_bound, f.near_origin[a]);
+        const __m128 df = _mm_sub_ps(far_bound, f.far_origin[a]);
+        // x * inv over inv in [lo, hi] is smallest and largest at the ends of the interval.
+        const __m128 tn = _mm_min_ps(_mm_mul_ps(dn, f.inv_lo[a]), _mm_mul_ps(dn, f.inv_hi[a]));
+        const __m128 tf = _mm_max_ps(_mm_mul_ps(df, f.inv_lo[a]), _mm_mul_ps(df, f.inv_hi[a]));
+        t0 = _mm_max_ps(tn, t0);
+        t1 = _mm_min_ps(tf, t1);
+    }
+    t0 = _mm_mul_ps(t0, _mm_set1_ps(1 - 2 * gamma_f(3)));
+    t1 = _mm_mul_ps(t1, _mm_set1_ps(1 + 2 * gamma_f(3)));
+    tnear = t0;
+    return _mm_movemask_ps(_mm_cmple_ps(t0, t1));
+}
+
+// Walks the BVH for a packet of rays, each with its own search: a Search has `tmax` (its
+// current limit), done() (nothing more to find) and visit_leaf(first, count). Leaves are
+// offered to every ray whose own box test enters them, so each search sees at least the
+// leaves the single-ray traversal would show it. Returns false, having walked nothing, when
+// the rays are not coherent enough for a packet (the caller then goes ray by ray).
+template <class Search>
+bool traverse_packet(const Bvh4& bvh, const Ray* rays, Search* const* search, int count) {
+    BoxRay box_rays[kPacketSize];
+    for (int i = 0; i < count; ++i)
+        box_rays[i] = BoxRay(rays[i]);
+    PacketFrustum frustum;
+    if (bvh.empty() || count < 2 || !make_frustum(box_rays, count, frustum)) return false;
+    // The farthest any unfinished ray still looks; -1 once all are done.
+    auto packet_tmax = [&] {
+        double m = -1;
+        for (int i = 0; i < count; ++i) {
+            if (!search[i]->done()) m = std::max(m, search[i]->tmax);
+        }
+        return m < 0 ? -1.0f : float_up(m);
+    };
+    const Bvh4Node* nodes = bvh.nodes().data();
+    TraversalEntry stack[Bvh4::kStackSize + 3];
+    int top = 0;
+    stack[top++] = {0, 0.0f};
+    while (top > 0) {
+        const TraversalEntry e = stack[--top];
+        const float tmax_f = packet_tmax();
+        if (tmax_f < 0) break;
+        if (e.tnear > tmax_f) continue;
+        const Bvh4Node& node = nodes[e.child];
+        __m128 tnear4;
+        const int mask = packet_hits_children(node, frustum, _mm_set1_ps(tmax_f), tnear4);
+        alignas(16) float tn[4];
+        _mm_store_ps(tn, tnear4);
+        TraversalEntry h[4] = {};
+        const int n = sort_children(nodes, node, mask, tn, h);
+        int leaves = 0;
+        for (int c = 0; c < 4; ++c) {
+            if (((mask >> c) & 1) && Bvh4Node::is_leaf(node.child[c]) &&
+                node.child[c] != Bvh4Node::kEmpty) {
+                leaves |= 1 << c;
+            }
+        }
+        // Leaves: each ray by its own box test, then its own search.
+        if (leaves != 0) {
+            for (int i = 0; i < count; ++i) {
+                if (search[i]->done()) continue;
+                __m128 ray_tnear;
+                int own = hit_children(node, box_rays[i], _mm_set1_ps(float_up(search[i]->tmax)),
+                                       ray_tnear) &
+                          leaves;
+                for (; own != 0 && !search[i]->done(); own &= own - 1) {
+                    const std::uint32_t leaf =
+                        node.child[__builtin_ctz(static_cast<unsigned>(own))];
+                    search[i]->visit_leaf(Bvh4Node::leaf_first(leaf), Bvh4Node::leaf_count(leaf));
+                }
+            }
+        }
+        // Inner nodes wait on the stack, nearest on top.
+        for (int k = 0; k < n; ++k) {
+            if (!Bvh4Node::is_leaf(h[k].child)) stack[top++] = h[k];
+        }
+    }
+    return true;
+}
+
+}  // namespace tessera::detail
