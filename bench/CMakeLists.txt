@@ -3,6 +3,10 @@ add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE tessera::renderer tessera_warnings)
 
 if(TESSERA_BUILD_TESTS)
+    # The whole comparison (POV-Ray, Embree, SPD, PNG) at a tiny size, only to prove it runs.
+    add_test(NAME bench_compare_runs
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare.py --quick --no-build
+                     --build-dir ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/bench-quick)
     add_test(NAME bench_render_runs
              COMMAND render_bench --size 32x24 --threads 1,2 --repeat 1
                      ${PROJECT_SOURCE_DIR}/scenes/whitted.json ${PROJECT_SOURCE_DIR}/scenes/soft-shadows.json)
@@ -20,4 +24,16 @@ if(embree_FOUND)
     endif()
 else()
     message(STATUS "Embree not found: embree_bench is not built (apt-get install libembree-dev)")
+endif()
+
+# What HTTP costs on top of the renderer (tessera-server in-process against the library and
+# the CLI).
+add_executable(http_bench http_bench.cpp)
+target_link_libraries(http_bench PRIVATE tessera::server tessera_warnings)
+target_compile_definitions(http_bench PRIVATE TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+                           TESSERA_CLI="$<TARGET_FILE:tessera>")
+add_dependencies(http_bench tessera)
+if(TESSERA_BUILD_TESTS)
+    add_test(NAME bench_http_runs
+             COMMAND http_bench --repeat 3 --load-seconds 0.3 --big 64x36 --big-repeat 1)
 endif()

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "intersect.h"
+#include "terrain.h"
 #include "tessera/world.h"
 
 namespace {
@@ -86,32 +87,6 @@ Options parse(int argc, char** argv) {
         }
     }
     return o;
-}
-
-// The terrain of gen_mesh.py: an N x N grid over x in [-10, 10], z in [-6, 14].
-tessera::Mesh terrain(int n) {
-    const auto height = [](double x, double z) {
-        return 0.90 * std::sin(0.45 * x + 0.3) * std::cos(0.38 * z) +
-               0.45 * std::sin(1.10 * x + 0.70 * z) + 0.22 * std::cos(2.30 * x - 1.70 * z) +
-               0.10 * std::sin(5.10 * x + 4.30 * z);
-    };
-    tessera::Mesh m;
-    const double dx = 20.0 / (n - 1), dz = 20.0 / (n - 1);
-    for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < n; ++i) {
-            const double x = -10 + i * dx, z = -6 + j * dz;
-            m.positions.push_back({x, height(x, z), z});
-        }
-    }
-    for (int j = 0; j + 1 < n; ++j) {
-        for (int i = 0; i + 1 < n; ++i) {
-            const auto a = static_cast<std::uint32_t>(j * n + i), b = a + 1;
-            const auto c = a + static_cast<std::uint32_t>(n), d = c + 1;
-            m.triangles.push_back({a, b, d});
-            m.triangles.push_back({a, d, c});
-        }
-    }
-    return m;
 }
 
 struct RaySet {
@@ -255,9 +230,9 @@ double peak_rss_mb() {
 
 int main(int argc, char** argv) {
     const Options o = parse(argc, argv);
-    const int n = std::max(2, static_cast<int>(std::lround(std::sqrt(o.triangles / 2.0))) + 1);
+    const int n = tessera::bench::terrain_side(o.triangles);
     tessera::Scene scene;
-    scene.objects.push_back(terrain(n));
+    scene.objects.push_back(tessera::bench::terrain(n));
     const long tris = 2L * (n - 1) * (n - 1);
 
     const auto t0 = Clock::now();

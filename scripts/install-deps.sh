@@ -5,6 +5,8 @@ set -euo pipefail
 packages=(
     g++ cmake ninja-build pkg-config python3
     nlohmann-json3-dev libboost-dev libstb-dev libdeflate-dev libgtest-dev
+    libcpp-httplib-dev
+    povray libembree-dev  # the peers of bench/ (the renderer itself needs neither)
 )
 
 missing=()

@@ -1,8 +1,10 @@
 #include "intersect.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include "pattern.h"
 #include "traversal.h"
@@ -99,29 +101,6 @@ class ClosestSearch {
     LeafRay leaf_ray_;
 };
 
-// Crossings of one shadow ray, remembered per mesh so that a ray through the edge shared by
-// two triangles (which the watertight test reports in both) counts as one crossing.
-class CrossingLog {
-  public:
-    bool seen(std::uint32_t object, double t) {
-        for (int i = 0; i < size_; ++i) {
-            if (object_[i] == object && std::fabs(t_[i] - t) <= 1e-6 * t) return true;
-        }
-        if (size_ < kCapacity) {
-            object_[size_] = object;
-            t_[size_] = t;
-            ++size_;
-        }
-        return false;
-    }
-
-  private:
-    static constexpr int kCapacity = 32;
-    std::uint32_t object_[kCapacity];
-    double t_[kCapacity];
-    int size_ = 0;
-};
-
 // Calls cross(material, t, object, prim) for every crossing of item or plane `ref` by the
 // ray in (0, tmax), until it returns false; returns false if it did.
 template <class Cross>
@@ -195,6 +174,85 @@ class OcclusionSearch {
 
     const WorldData& w_;
     LeafRay leaf_ray_;
+};
+
+// What light gets through along a shadow ray: the crossings of transparent surfaces are
+// collected, then multiplied in order of distance, so that the product (rounding included)
+// is the same whatever order the traversal finds them in; an opaque one ends the search.
+class TransmittanceSearch {
+  public:
+    TransmittanceSearch(const WorldData& w, const Ray& ray, double limit, BlockerHint& hint)
+        : tmax(limit), w_(w), leaf_ray_(ray), hint_(hint) {
+        if (hint.valid) {
+            blocked_ =
+                !crossings(w, hint.blocker, leaf_ray_, tmax,
+                           [](std::uint32_t, double, std::uint32_t, PrimRef) { return false; });
+        }
+        for (std::uint32_t i = 0; i < w.planes.size() && !blocked_; ++i) {
+            const PrimRef plane = PrimRef::make(PrimKind::plane, i);
+            crossings(w, plane, leaf_ray_, tmax,
+                      [this](std::uint32_t material, double t, std::uint32_t object, PrimRef item) {
+                          return collect(material, t, object, item);
+                      });
+        }
+    }
+
+    double tmax;
+
+    bool done() const { return blocked_; }
+
+    void visit_leaf(std::uint32_t first, std::uint32_t count) {
+        for (std::uint32_t i = first; i < first + count && !blocked_; ++i) {
+            crossings(w_, w_.items[i], leaf_ray_, tmax,
+                      [this](std::uint32_t material, double t, std::uint32_t object, PrimRef item) {
+                          return collect(material, t, object, item);
+                      });
+        }
+    }
+
+    // The shadow factor: the product of transparency times surface colour over the
+    // crossings, nearest first; a crossing of a mesh at the distance of the one before it (a
+    // ray through an edge, reported by both triangles) counts once.
+    Color factor() {
+        if (blocked_) return {0, 0, 0};
+        std::sort(crossings_.begin(), crossings_.end(), [](const Crossing& a, const Crossing& b) {
+            return a.t < b.t || (a.t == b.t && a.prim < b.prim);
+        });
+        Color f{1, 1, 1};
+        for (std::size_t i = 0; i < crossings_.size(); ++i) {
+            const Crossing& c = crossings_[i];
+            if (i > 0 && c.object != kNoObject && c.object == crossings_[i - 1].object &&
+                c.t - crossings_[i - 1].t <= 1e-6 * c.t) {
+                continue;
+            }
+            const Material& m = w_.materials[c.material];
+            f = f *
+                (m.transparency * surface_color(m, leaf_ray_.ray.origin + c.t * leaf_ray_.ray.dir));
+        }
+        return f;
+    }
+
+  private:
+    struct Crossing {
+        double t;
+        std::uint32_t prim, object, material;
+    };
+
+    bool collect(std::uint32_t material, double t, std::uint32_t object, PrimRef item) {
+        if (w_.materials[material].transparency == 0) {
+            blocked_ = true;
+            hint_ = {true, item};
+            return false;
+        }
+        crossings_.push_back({t, item.bits, object, material});
+        return true;
+    }
+
+    const WorldData& w_;
+    LeafRay leaf_ray_;
+    BlockerHint& hint_;
+    bool blocked_ = false;
+    std::vector<Crossing> crossings_;
 };
 
 }  // namespace
@@ -313,38 +371,29 @@ Surface surface_at(const WorldData& w, const Ray& ray, const Hit& hit) {
 }
 
 Color transmittance(const WorldData& w, const Ray& ray, double tmax, BlockerHint& hint) {
-    LeafRay leaf_ray(ray);
-    if (hint.valid) {
-        const bool clear =
-            crossings(w, hint.blocker, leaf_ray, tmax,
-                      [](std::uint32_t, double, std::uint32_t, PrimRef) { return false; });
-        if (!clear) return {0, 0, 0};
+    TransmittanceSearch search(w, ray, tmax, hint);
+    if (!search.done()) {
+        traverse(w.bvh, ray, search.tmax, [&](std::uint32_t first, std::uint32_t count, double&) {
+            search.visit_leaf(first, count);
+            return search.done();
+        });
     }
-    Color factor{1, 1, 1};
-    CrossingLog log;
-    // Returns false once the light is fully blocked.
-    auto cross = [&](std::uint32_t material, double t, std::uint32_t object, PrimRef prim) {
-        const Material& m = w.materials[material];
-        if (m.transparency == 0) {
-            factor = {0, 0, 0};
-            hint = {true, prim};
-            return false;
-        }
-        if (object != kNoObject && log.seen(object, t)) return true;
-        factor = factor * (m.transparency * surface_color(m, ray.origin + t * ray.dir));
-        return max_component(factor) > 0;
-    };
-    for (std::uint32_t i = 0; i < w.planes.size(); ++i) {
-        if (!crossings(w, PrimRef::make(PrimKind::plane, i), leaf_ray, tmax, cross)) return factor;
+    return search.factor();
+}
+
+void transmittance(const WorldData& w, const Ray* rays, const double* tmax, int count,
+                   BlockerHint& hint, Color* out) {
+    std::optional<TransmittanceSearch> searches[kPacketSize];
+    TransmittanceSearch* search[kPacketSize];
+    for (int i = 0; i < count; ++i)
+        search[i] = &searches[i].emplace(w, rays[i], tmax[i], hint);
+    if (!traverse_packet(w.bvh, rays, search, count)) {
+        for (int i = 0; i < count; ++i)
+            out[i] = transmittance(w, rays[i], tmax[i], hint);
+        return;
     }
-    double t_limit = tmax;
-    traverse(w.bvh, ray, t_limit, [&](std::uint32_t first, std::uint32_t count, double&) {
-        for (std::uint32_t i = first; i < first + count; ++i) {
-            if (!crossings(w, w.items[i], leaf_ray, tmax, cross)) return true;
-        }
-        return false;
-    });
-    return factor;
+    for (int i = 0; i < count; ++i)
+        out[i] = search[i]->factor();
 }
 
 }  // namespace tessera::detail

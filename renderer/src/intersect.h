@@ -51,4 +51,10 @@ struct BlockerHint {
 // surface colour over every surface crossing on the way.
 Color transmittance(const WorldData& world, const Ray& ray, double tmax, BlockerHint& hint);
 
+// transmittance() for `count` (at most kPacketSize) rays, each with its own limit: the same
+// answers, sharing the traversal when the rays are coherent (the shadow rays of one point
+// toward the samples of an area light).
+void transmittance(const WorldData& world, const Ray* rays, const double* tmax, int count,
+                   BlockerHint& hint, Color* out);
+
 }  // namespace tessera::detail

@@ -23,6 +23,10 @@ Tracer::Tracer(const WorldData& world, RenderStats& stats)
     for (const LightSource& l : world.lights)
         most = std::max(most, l.samples);
     light_points_.resize(most);
+    shadow_rays_.resize(most);
+    shadow_tmax_.resize(most);
+    shadow_n_dot_l_.resize(most);
+    shadow_.resize(most);
 }
 
 Color Tracer::trace_camera(const Ray& ray, std::uint64_t key) {
@@ -95,6 +99,8 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
             sample_pattern(sampler, hash(key, kLightBase + li), light.samples,
                            light_points_.data());
         }
+        // The shadow rays of this light's samples that face the surface...
+        int count = 0;
         for (std::uint32_t k = 0; k < light.samples; ++k) {
             Vec3 target = light.position;
             if (light.area) {
@@ -108,10 +114,28 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
             const double n_dot_l = dot(n, l);
             if (n_dot_l <= 0) continue;  // the light is behind the surface: no shadow ray
             const Vec3 origin = offset_origin(s, l);
-            ++stats_.shadow_rays;
-            const Color shadow =
-                transmittance(world_, {origin, l}, length(target - origin), hints_[li]);
-            if (max_component(shadow) <= 0) continue;
+            shadow_rays_[count] = {origin, l};
+            shadow_tmax_[count] = length(target - origin);
+            shadow_n_dot_l_[count] = n_dot_l;
+            ++count;
+        }
+        stats_.shadow_rays += static_cast<std::uint64_t>(count);
+        // ...traced together where they can share the traversal (one origin, one light)...
+        for (int first = 0; first < count; first += kPacketSize) {
+            const int n_rays = std::min(kPacketSize, count - first);
+            if (n_rays == 1) {
+                shadow_[first] =
+                    transmittance(world_, shadow_rays_[first], shadow_tmax_[first], hints_[li]);
+            } else {
+                transmittance(world_, &shadow_rays_[first], &shadow_tmax_[first], n_rays,
+                              hints_[li], &shadow_[first]);
+            }
+        }
+        // ...and summed in the order of the samples.
+        for (int i = 0; i < count; ++i) {
+            if (max_component(shadow_[i]) <= 0) continue;
+            const Vec3& l = shadow_rays_[i].dir;
+            const double n_dot_l = shadow_n_dot_l_[i];
             Color term = m.diffuse * n_dot_l * c;
             if (m.specular > 0) {
                 const Vec3 r = 2 * n_dot_l * n - l;  // l mirrored about n
@@ -121,7 +145,7 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
                     term += Color{highlight, highlight, highlight};
                 }
             }
-            sum += shadow * light.power * term;
+            sum += shadow_[i] * light.power * term;
         }
     }
     return sum;

@@ -39,8 +39,13 @@ class Tracer {
 
     const WorldData& world_;
     RenderStats& stats_;
-    std::vector<BlockerHint> hints_;    // per light
-    std::vector<Point2> light_points_;  // one area light's sample pattern
+    std::vector<BlockerHint> hints_;  // per light
+    // Scratch space for one light's samples: their pattern, and their shadow rays.
+    std::vector<Point2> light_points_;
+    std::vector<Ray> shadow_rays_;
+    std::vector<double> shadow_tmax_;
+    std::vector<double> shadow_n_dot_l_;
+    std::vector<Color> shadow_;
 };
 
 }  // namespace tessera::detail

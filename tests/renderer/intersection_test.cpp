@@ -346,6 +346,47 @@ TEST(Intersection, PacketsGiveEachRayItsOwnAnswer) {
     EXPECT_GT(blocked, 200);  // both answers are exercised
 }
 
+TEST(Intersection, TransmittancePacketsGiveEachRayItsOwnBits) {
+    // Shadow rays from one point toward an area light through a checkered glass sphere, a
+    // glass mesh and an opaque blocker: the packet's products must equal the single rays' to
+    // the bit, whatever order the traversal finds the crossings in.
+    Scene s;
+    Material glass;
+    glass.transparency = 0.8;
+    glass.color = {0.9, 0.7, 0.5};
+    glass.pattern = CheckerPattern{{0.5, 0.9, 0.7}, 0.13};
+    s.objects.push_back(Sphere{{0, 2, 0}, 0.8, glass});
+    Mesh pane;
+    pane.positions = {{-2, 3.2, -2}, {2, 3.2, -2}, {2, 3.3, 2}, {-2, 3.3, 2}};
+    pane.triangles = {{0, 1, 2}, {0, 2, 3}};
+    pane.material = glass;
+    s.objects.push_back(pane);
+    s.objects.push_back(Sphere{{0.9, 2.5, 0.3}, 0.2});
+    const World world(s);
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int partial = 0;
+    for (int packet = 0; packet < 200; ++packet) {
+        const Vec3 origin{u(rng) * 0.3, 0, u(rng) * 0.3};
+        Ray rays[kPacketSize];
+        double tmax[kPacketSize];
+        for (int i = 0; i < kPacketSize; ++i) {
+            const Vec3 target{u(rng), 5, u(rng)};
+            rays[i] = {origin, normalize(target - origin)};
+            tmax[i] = length(target - origin);
+        }
+        BlockerHint packet_hint, single_hint;
+        Color together[kPacketSize];
+        transmittance(world.data(), rays, tmax, kPacketSize, packet_hint, together);
+        for (int i = 0; i < kPacketSize; ++i) {
+            const Color alone = transmittance(world.data(), rays[i], tmax[i], single_hint);
+            ASSERT_EQ(together[i], alone) << packet << " " << i;
+            partial += alone.x > 0 && alone.x < 1;
+        }
+    }
+    EXPECT_GT(partial, 500);  // most rays cross glass: the products are exercised
+}
+
 TEST(Intersection, BlockerHintChangesOnlyTheSpeed) {
     Scene s;
     s.objects.push_back(Sphere{{0, 0, 5}, 1});

@@ -1,0 +1,395 @@
+#!/usr/bin/env python3
+"""Tessera against its peers, side by side on this machine: one command, one table.
+
+    bench/compare.py [--quick] [--out DIR] [--threads 1,2] [--size WxH]
+
+- POV-Ray 3.7 on the Whitted and soft-shadow scenes (bench/peers/povray), at the same size,
+  samples and depth: Tessera's trace time against
+  POV-Ray's own "Trace Time", with both programs' wall time beside it.
+- POV-Ray on the 1M-triangle terrain of mesh.pov (gen_mesh.py), for reference.
+- Intel Embree 3 on the same rays over terrains of 1k to 4M triangles (bench/embree_bench).
+- The SPD scenes (scenes/spd) under the SPD procedure: times, and ray counts against the
+  published ones.
+- PNG encoding against the trace time of the Whitted scene.
+
+Peers missing from the machine are installed from Debian (povray, libembree-dev) when this
+runs as root; otherwise their rows are skipped with a note. Results go to DIR (default
+build/bench-results): results.csv, results.json and the table as table.txt. --quick runs
+everything at a tiny size, only to prove that it works (as CI does).
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BUILD = os.path.join(ROOT, "build", "release")
+SPD_PUBLISHED = {  # scenes/spd/README.md: eye rays that hit, reflected, refracted, shadow
+    "balls": (263169, 175095, 0, 954368),
+    "teapot": (161120, 225248, 0, 407656),
+}
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, check=True, capture_output=True, text=True, **kw)
+
+
+def ensure_peers(notes):
+    missing = [p for p, probe in (("povray", "povray"), ("libembree-dev", None))
+               if (probe and shutil.which(probe) is None)
+               or (probe is None and not os.path.exists("/usr/include/embree3/rtcore.h"))]
+    if missing and os.geteuid() == 0:
+        print("installing peers from Debian:", " ".join(missing), flush=True)
+        env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+        subprocess.run(["apt-get", "install", "-y", "-qq", "--no-install-recommends", *missing],
+                       check=False, env=env, capture_output=True)
+    for p in missing:
+        ok = shutil.which("povray") if p == "povray" else os.path.exists(
+            "/usr/include/embree3/rtcore.h")
+        if not ok:
+            notes.append(f"{p} is not installed (run as root to install it): its rows are skipped")
+
+
+def build():
+    run(["cmake", "--preset", "release"], cwd=ROOT)
+    run(["cmake", "--build", "--preset", "release", "--target", "render_bench", "tessera"]
+        + (["embree_bench"] if os.path.exists("/usr/include/embree3/rtcore.h") else []), cwd=ROOT)
+
+
+def peers_dir():
+    d = os.path.join(ROOT, "bench", "peers", "povray")
+    return d if os.path.exists(os.path.join(d, "whitted.pov")) else None
+
+
+def pov_fov(size):
+    """Our vertical field of view for POV-Ray's 60-degree horizontal one at this size (the
+    JSON scenes carry it for 4:3 images; POV-Ray keeps the horizontal angle at any aspect)."""
+    w, h = (int(v) for v in size.split("x"))
+    return 2 * math.degrees(math.atan(math.tan(math.radians(30)) * h / w))
+
+
+def render_bench(scenes, size, threads, repeat, samples=None, fov=None):
+    """Tessera's best trace time etc., one dict per (scene, threads)."""
+    with tempfile.NamedTemporaryFile(suffix=".csv", delete=False) as f:
+        out = f.name
+    cmd = [os.path.join(BUILD, "bench", "render_bench"), "--size", size, "--threads",
+           ",".join(map(str, threads)), "--repeat", str(repeat), "--csv", out]
+    if samples:
+        cmd += ["--samples", str(samples)]
+    if fov:
+        cmd += ["--fov", repr(fov)]
+    run(cmd + scenes)
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    os.unlink(out)
+    return rows
+
+
+def povray_view(scene, size):
+    """The JSON scene as the POV-Ray comparison renders it: its size, one sample, and POV-Ray's
+    field of view."""
+    w, h = size.split("x")
+    with open(scene) as f:
+        s = json.load(f)
+    s["image"] = {"width": int(w), "height": int(h)}
+    s.setdefault("render", {})["samples"] = 1
+    s.setdefault("camera", {})["fov"] = pov_fov(size)
+    return s
+
+
+def tessera_wall(s, threads):
+    """Wall time of `tessera render` for scene `s` (the whole program), and its image."""
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "scene.json")
+        with open(path, "w") as f:
+            json.dump(s, f)
+        start = time.monotonic()
+        run([os.path.join(BUILD, "client", "tessera"), "render", path, "-o",
+             os.path.join(d, "out.png"), "--threads", str(threads)])
+        return time.monotonic() - start, read_png(os.path.join(d, "out.png"))
+
+
+def povray(pov_dir, pov, size, threads, extra=(), lib=None):
+    """POV-Ray's own trace time and ray count, and the wall time of the process."""
+    w, h = size.split("x")
+    with tempfile.TemporaryDirectory() as d:
+        cmd = ["povray", "-D", f"+I{pov}", f"+O{os.path.join(d, 'out.png')}", f"+W{w}", f"+H{h}",
+               "-A", f"+WT{threads}", *extra]
+        if lib:
+            cmd.append(f"+L{lib}")
+        start = time.monotonic()
+        p = subprocess.run(cmd, cwd=pov_dir, capture_output=True, text=True)
+        wall = time.monotonic() - start
+        text = p.stdout + p.stderr
+        trace = re.search(r"Trace Time:.*\(([\d.]+) seconds\)", text)
+        rays = re.search(r"Rays:\s+(\d+)", text)
+        shadows = re.search(r"Shadow Ray Tests:\s+(\d+)", text)
+        if p.returncode != 0 or not trace:
+            raise RuntimeError(f"povray failed on {pov}: {text[-400:]}")
+        image = read_png(os.path.join(d, "out.png"))
+        return {"trace_s": float(trace.group(1)), "wall_s": wall,
+                "rays": int(rays.group(1)) + int(shadows.group(1)) if rays and shadows else None,
+                "image": image}
+
+
+def read_png(path):
+    """8-bit RGB(A) PNG -> (width, height, rows of RGB bytes); the standard library only."""
+    with open(path, "rb") as f:
+        data = f.read()
+    pos, idat, width = 8, b"", 0
+    while pos < len(data):
+        length = int.from_bytes(data[pos:pos + 4], "big")
+        kind = data[pos + 4:pos + 8]
+        body = data[pos + 8:pos + 8 + length]
+        if kind == b"IHDR":
+            width, height = int.from_bytes(body[0:4], "big"), int.from_bytes(body[4:8], "big")
+            depth, color = body[8], body[9]
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + length
+    if depth != 8 or color not in (2, 6):
+        return None
+    bpp = 3 if color == 2 else 4
+    raw = zlib.decompress(idat)
+    stride = width * bpp
+    rows, prev = [], bytearray(stride)
+    for y in range(height):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
+            if f == 1:
+                line[i] = (line[i] + a) & 255
+            elif f == 2:
+                line[i] = (line[i] + b) & 255
+            elif f == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        prev = line
+        rows.append(bytes(line[j] for j in range(stride) if bpp == 3 or j % 4 != 3))
+    return width, height, rows
+
+
+def sky_agreement(tessera_image, pov_image, sky):
+    """Fraction of pixels that both images call sky, or both call something else: the same
+    hits. POV-Ray is left-handed, so its image is mirrored left for right before comparing."""
+    a, b = tessera_image, pov_image
+    if not a or not b or a[:2] != b[:2]:
+        return None
+    w, h = a[0], a[1]
+    agree = 0
+    for y in range(h):
+        ra, rb = a[2][y], b[2][y]
+        for x in range(w):
+            pa = ra[3 * x:3 * x + 3]
+            xb = w - 1 - x
+            pb = rb[3 * xb:3 * xb + 3]
+            sa = all(abs(pa[k] - sky[k]) <= 3 for k in range(3))
+            sb = all(abs(pb[k] - sky[k]) <= 3 for k in range(3))
+            agree += sa == sb
+    return agree / (w * h)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="tiny sizes, to prove it runs")
+    ap.add_argument("--out", default=os.path.join(ROOT, "build", "bench-results"))
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--size", default=None, help="image size for the scene comparisons")
+    ap.add_argument("--no-build", action="store_true",
+                    help="use the programs already built (for ctest)")
+    ap.add_argument("--build-dir", default=BUILD, help="the build to use (default build/release)")
+    args = ap.parse_args()
+    globals()["BUILD"] = os.path.abspath(args.build_dir)
+    threads = [int(t) for t in args.threads.split(",")]
+    size = args.size or ("64x36" if args.quick else "1920x1080")
+    repeat = 1 if args.quick else 3
+    notes, rows = [], []
+    if not args.no_build:
+        ensure_peers(notes)
+        build()
+    os.makedirs(args.out, exist_ok=True)
+    pov_dir = peers_dir()
+    have_pov = shutil.which("povray") is not None and pov_dir is not None
+
+    # 1. The scenes against POV-Ray (samples as the .pov files: one per pixel).
+    scenes = [("whitted", os.path.join(ROOT, "scenes", "whitted.json"), "whitted.pov"),
+              ("soft-shadows", os.path.join(ROOT, "scenes", "soft-shadows.json"), "soft.pov")]
+    for name, path, pov in scenes:
+        view = povray_view(path, size)
+        tess = {int(r["threads"]): r
+                for r in render_bench([path], size, threads, repeat, samples=1, fov=view["camera"]["fov"])}
+        for t in threads:
+            r = tess[t]
+            wall, image = tessera_wall(view, t)
+            row = {"comparison": "povray", "scene": name, "size": size, "threads": t,
+                   "tessera_s": float(r["trace_ms"]) / 1000, "rays": int(r["rays"]),
+                   "rays_per_s": float(r["mrays_per_s"]) * 1e6, "tessera_wall_s": wall}
+            if have_pov:
+                p = povray(pov_dir, pov, size, t)
+                row.update(peer="POV-Ray 3.7", peer_s=p["trace_s"], peer_wall_s=p["wall_s"],
+                           peer_rays=p["rays"], ratio=row["tessera_s"] / p["trace_s"])
+                if t == threads[0]:  # the images do not depend on the threads
+                    sky = tuple(round(255 * (1.055 * c ** (1 / 2.4) - 0.055))
+                                for c in view["render"]["background"])
+                    row["sky_agreement"] = sky_agreement(image, p["image"], sky)
+            rows.append(row)
+
+    # 2. The terrain of mesh.pov (1M triangles) against POV-Ray, for reference.
+    tri = 2000 if args.quick else 1000000
+    tess = {int(r["threads"]): r for r in render_bench([f"terrain:{tri}"], size, threads, repeat)}
+    mesh_dir = None
+    if have_pov:
+        mesh_dir = tempfile.mkdtemp()
+        n = 708 if not args.quick else 33
+        run([sys.executable, os.path.join(pov_dir, "gen_mesh.py"), str(n),
+             os.path.join(mesh_dir, "terrain_mesh.inc")])
+    for t in threads:
+        r = tess[t]
+        row = {"comparison": "povray", "scene": f"terrain {int(r['triangles'])} triangles",
+               "size": size, "threads": t, "tessera_s": float(r["trace_ms"]) / 1000,
+               "rays": int(r["rays"]), "rays_per_s": float(r["mrays_per_s"]) * 1e6,
+               "build_s": float(r["build_ms"]) / 1000, "peak_rss_mb": float(r["peak_rss_mb"])}
+        if mesh_dir:
+            p = povray(pov_dir, "mesh.pov", size, t, lib=mesh_dir)
+            row.update(peer="POV-Ray 3.7", peer_s=p["trace_s"], peer_wall_s=p["wall_s"],
+                       peer_rays=p["rays"], ratio=row["tessera_s"] / p["trace_s"])
+        rows.append(row)
+    if mesh_dir:
+        shutil.rmtree(mesh_dir)
+
+    # 3. Embree on the very same rays.
+    embree = os.path.join(BUILD, "bench", "embree_bench")
+    if os.path.exists(embree):
+        sizes = [1000, 10000] if args.quick else [1000, 10000, 100000, 1000000, 4000000]
+        for n in sizes:
+            with tempfile.NamedTemporaryFile(suffix=".csv", delete=False) as f:
+                out = f.name
+            p = run([embree, "--triangles", str(n), "--size", size, "--threads", args.threads,
+                     "--repeat", str(repeat), "--csv", out])
+            print(p.stdout, flush=True)
+            with open(out) as f:
+                for r in csv.DictReader(f):
+                    rows.append({"comparison": "embree", "scene": f"terrain {r['triangles']} triangles",
+                                 "size": size, "threads": int(r["threads"]),
+                                 "tessera_s": float(r["tessera_s"]), "peer": "Embree 3 (1 ray)",
+                                 "peer_s": float(r["embree1_s"]), "ratio": float(r["ratio1"]),
+                                 "peer16_s": float(r["embree16_s"]), "ratio16": float(r["ratio16"]),
+                                 "rays": int(float(r["rays"])),
+                                 "rays_per_s": float(r["rays"]) / float(r["tessera_s"]),
+                                 "build_s": float(r["tessera_build_s"]),
+                                 "peer_build_s": float(r["embree_build_s"]),
+                                 "build_ratio": float(r["build_ratio"]),
+                                 "bytes_per_triangle": float(r["tessera_bytes_per_tri"]),
+                                 "peer_bytes_per_triangle": float(r["embree_bytes_per_tri"]),
+                                 "peak_rss_mb": float(r["peak_rss_mb"]),
+                                 "hit_mismatch": int(r["hit_mismatch"]),
+                                 "occlusion_mismatch": int(r["occlusion_mismatch"])})
+            os.unlink(out)
+    else:
+        notes.append("embree_bench was not built (libembree-dev missing): Embree rows skipped")
+
+    # 4. SPD scenes under the SPD procedure.
+    for name in ("balls", "teapot"):
+        path = os.path.join(ROOT, "scenes", "spd", f"{name}.nff")
+        for t in threads:
+            with tempfile.TemporaryDirectory() as d:
+                start = time.monotonic()
+                p = run([os.path.join(BUILD, "client", "tessera"), "render", path, "--spd",
+                         "--stats", "--threads", str(t), "-o", os.path.join(d, "o.png")])
+                wall = time.monotonic() - start
+            st = json.loads(p.stderr.strip().splitlines()[-1])
+            counts = (st["camera_hits"], st["reflection_rays"], st["refraction_rays"],
+                      st["shadow_rays"])
+            pub = SPD_PUBLISHED[name]
+            rows.append({"comparison": "spd", "scene": name, "size": f"{st['width']}x{st['height']}",
+                         "threads": t, "tessera_s": st["ms"] / 1000, "tessera_wall_s": wall,
+                         "rays": st["rays"], "rays_per_s": st["rays_per_second"],
+                         "counts": counts, "published": pub,
+                         "count_error": max(abs(c - q) / q for c, q in zip(counts, pub) if q)})
+
+    # 5. PNG encoding against the Whitted trace time (render_bench measures both).
+    whitted = render_bench([os.path.join(ROOT, "scenes", "whitted.json")], size, threads, repeat)
+    for r in whitted:
+        rows.append({"comparison": "png", "scene": "whitted", "size": size,
+                     "threads": int(r["threads"]), "tessera_s": float(r["png_ms"]) / 1000,
+                     "trace_s": float(r["trace_ms"]) / 1000, "share": float(r["png_share"])})
+
+    # Growth with the number of triangles: time per ray (should at most double from 1k to 1M)
+    # and build time against n log n.
+    emb = [r for r in rows if r["comparison"] == "embree" and r["threads"] == threads[0]]
+    if len(emb) >= 2:
+        by_n = {int(r["scene"].split()[1]): r for r in emb}
+        small, large = min(by_n), max(n for n in by_n if n <= 1100000)
+        per_ray = {n: r["tessera_s"] / r["rays"] for n, r in by_n.items()}
+        rows.append({"comparison": "growth", "scene": f"time per ray {small} -> {large}",
+                     "size": size, "threads": threads[0], "tessera_s": per_ray[large],
+                     "ratio": per_ray[large] / per_ray[small],
+                     "peer_s": by_n[large]["peer_s"] / by_n[large]["rays"],
+                     "note": "embree's own growth "
+                             f"{(by_n[large]['peer_s'] / by_n[large]['rays']) / (by_n[small]['peer_s'] / by_n[small]['rays']):.2f}"})
+        for n, r in sorted(by_n.items()):
+            rows.append({"comparison": "growth", "scene": f"build / (n log2 n) at {n}",
+                         "size": size, "threads": threads[0], "tessera_s": r["build_s"],
+                         "ratio": r["build_s"] / (n * math.log2(n)) * 1e9,
+                         "note": "ns per n log2 n"})
+
+    # Table, CSV, JSON.
+    lines = [f"Tessera against its peers, {time.strftime('%Y-%m-%d')}, "
+             f"{os.uname().machine}, {os.cpu_count()} cores"]
+    lines.append(f"{'what':<10} {'scene':<28} {'size':>9} {'thr':>3} {'tessera s':>10} "
+                 f"{'peer s':>9} {'ratio':>6} {'rays':>11} {'Mrays/s':>8} {'build s':>8} "
+                 f"{'B/tri':>6} {'RSS MB':>7}  notes")
+    for r in rows:
+        note = ""
+        if r["comparison"] == "povray" and "peer_wall_s" in r:
+            note = f"wall: tessera {r.get('tessera_wall_s', 0):.2f} s, pov {r['peer_wall_s']:.2f} s"
+            if r.get("sky_agreement") is not None:
+                note += f"; sky pixels agree {100 * r['sky_agreement']:.2f}%"
+        if r["comparison"] == "embree":
+            note = (f"vs 16-ray packets {r['ratio16']:.2f}; build ratio {r['build_ratio']:.2f}; "
+                    f"embree {r['peer_bytes_per_triangle']:.0f} B/tri; mismatches "
+                    f"{r['hit_mismatch']} hits, {r['occlusion_mismatch']} shadows")
+        if r["comparison"] == "spd":
+            note = (f"counts {r['counts']} vs published {r['published']}: "
+                    f"within {100 * r['count_error']:.1f}%")
+        if r["comparison"] == "png":
+            note = f"of trace time {r['trace_s']:.3f} s: {100 * r['share']:.1f}%"
+        if r["comparison"] == "growth":
+            note = r["note"]
+        lines.append(
+            f"{r['comparison']:<10} {r['scene']:<28} {r['size']:>9} {r['threads']:>3} "
+            f"{r['tessera_s']:>10.4f} {r.get('peer_s', float('nan')):>9.4f} "
+            f"{r.get('ratio', float('nan')):>6.2f} {r.get('rays', 0):>11} "
+            f"{r.get('rays_per_s', 0) / 1e6:>8.2f} {r.get('build_s', float('nan')):>8.3f} "
+            f"{r.get('bytes_per_triangle', float('nan')):>6.1f} "
+            f"{r.get('peak_rss_mb', float('nan')):>7.0f}  {note}")
+    lines += [f"note: {n}" for n in notes]
+    table = "\n".join(lines)
+    print(table)
+    with open(os.path.join(args.out, "table.txt"), "w") as f:
+        f.write(table + "\n")
+    with open(os.path.join(args.out, "results.json"), "w") as f:
+        json.dump({"date": time.strftime("%Y-%m-%d"), "rows": rows, "notes": notes}, f, indent=1,
+                  default=str)
+    keys = sorted({k for r in rows for k in r})
+    with open(os.path.join(args.out, "results.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
