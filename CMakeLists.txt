@@ -44,6 +44,7 @@ find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
 
 add_subdirectory(renderer)
 add_subdirectory(client)
+add_subdirectory(server)
 
 if(TESSERA_BUILD_TESTS)
     enable_testing()

@@ -43,3 +43,6 @@ target_link_libraries(tessera_headers_alone PRIVATE tessera::renderer tessera_wa
 # The command line, driven as a user drives it.
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -E env TESSERA=$<TARGET_FILE:tessera>
          SCENES=${PROJECT_SOURCE_DIR}/scenes bash ${CMAKE_CURRENT_SOURCE_DIR}/client/cli_test.sh)
+
+# The server's tests (tests/server/CMakeLists.txt).
+add_subdirectory(server)

@@ -1,0 +1,585 @@
+#include "http_api.h"
+
+#include <httplib.h>
+
+#include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+#include "api_error.h"
+#include "connection_probe.h"
+#include "events.h"
+#include "job_json.h"
+#include "jobs.h"
+#include "metrics.h"
+#include "request_checks.h"
+
+namespace tessera::server {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using httplib::ContentReader;
+using httplib::DataSink;
+using httplib::Request;
+using httplib::Response;
+using HandlerResponse = httplib::Server::HandlerResponse;
+
+// HTTP workers beyond those that renders and event streams can hold (below): what is left
+// for everything else (status polls, metrics, health checks) when renders fill every slot.
+constexpr int kSpareWorkers = 16;
+// How often a waiting /v1/render answer looks at its connection; with the tracer's check
+// before every tile row, a client that goes away stops its render well within a second.
+constexpr std::chrono::milliseconds kProbeInterval{100};
+// How long an event stream waits for news before it looks at its connection again.
+constexpr std::chrono::milliseconds kEventWait{250};
+// DELETE waits this long for the tracer to stop, so that its answer can say "cancelled".
+constexpr std::chrono::seconds kCancelWait{2};
+// After the drain's renders: how long answers still being written may take, and how long
+// cancelled renders may take to stop.
+constexpr std::chrono::seconds kAnswerGrace{5};
+constexpr std::chrono::seconds kCancelGrace{10};
+constexpr std::chrono::seconds kResultGrace{1};
+constexpr int kStreamRetryAfterS = 1;
+
+// ---- Routes ----
+
+// A route of the API: its pattern (the label of its metrics), the methods it takes, and
+// whether it starts a render (and so counts against the render slots).
+struct Route {
+    std::string_view pattern;
+    std::string_view allow;
+    bool renders = false;
+};
+
+constexpr Route kRoot{"/", "GET, HEAD"};
+constexpr Route kHealthz{"/healthz", "GET, HEAD"};
+constexpr Route kReadyz{"/readyz", "GET, HEAD"};
+constexpr Route kMetrics{"/metrics", "GET, HEAD"};
+constexpr Route kExamples{"/v1/examples", "GET, HEAD"};
+constexpr Route kRender{"/v1/render", "POST", true};
+constexpr Route kJobs{"/v1/jobs", "POST", true};
+constexpr Route kJob{"/v1/jobs/{id}", "GET, HEAD, DELETE"};
+constexpr Route kJobImage{"/v1/jobs/{id}/image", "GET, HEAD"};
+constexpr Route kJobEvents{"/v1/jobs/{id}/events", "GET"};
+
+// The route a path belongs to, whatever the method; nothing for an unknown path.
+const Route* match_route(std::string_view path) {
+    for (const Route* r : {&kRoot, &kHealthz, &kReadyz, &kMetrics, &kExamples, &kRender, &kJobs}) {
+        if (path == r->pattern) return r;
+    }
+    constexpr std::string_view jobs = "/v1/jobs/";
+    if (!path.starts_with(jobs)) return nullptr;
+    const std::string_view rest = path.substr(jobs.size());
+    const std::size_t slash = rest.find('/');
+    if (slash == 0 || rest.empty()) return nullptr;
+    if (slash == std::string_view::npos) return &kJob;
+    const std::string_view tail = rest.substr(slash);
+    if (tail == "/image") return &kJobImage;
+    if (tail == "/events") return &kJobEvents;
+    return nullptr;
+}
+
+bool allows(const Route& route, std::string_view method) {
+    std::string_view list = route.allow;
+    while (!list.empty()) {
+        const std::size_t comma = std::min(list.find(','), list.size());
+        if (list.substr(0, comma) == method) return true;
+        list.remove_prefix(std::min(comma + 2, list.size()));  // ", "
+    }
+    return false;
+}
+
+// ---- What one request carries from its first handler to the logger ----
+
+// cpp-httplib runs a request from its headers to the logger on one worker thread, so this
+// thread's record is that request's.
+struct RequestTrace {
+    bool open = false;
+    Clock::time_point start;
+    std::uint64_t streamed = 0;  // bytes an event stream wrote (its body is not in res.body)
+    bool body_read = false;      // the handler read the request's body to its end
+};
+thread_local RequestTrace t_trace;
+
+// The request has a body (which, unless a handler read it, is still on the connection).
+bool has_body(const Request& req) {
+    if (req.get_header_value("Transfer-Encoding").find("chunked") != std::string::npos) {
+        return true;
+    }
+    const std::string length = req.get_header_value("Content-Length");
+    return !length.empty() && length != "0";
+}
+
+ConnectionProbe probe_for(const Request& req) {
+    return ConnectionProbe::find(req.remote_addr, req.remote_port, req.local_addr, req.local_port);
+}
+
+// How long a connection whose request body was left unread is drained before it is closed.
+constexpr std::chrono::milliseconds kLinger{1000};
+
+const std::string_view kPlaceholderPage =
+    "<!doctype html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\">"
+    "<title>Tessera</title></head>\n<body>\n<h1>Tessera render service</h1>\n"
+    "<p>The web page (scene editor, live tiles) comes with a later version. Meanwhile the\n"
+    "HTTP API answers here:</p>\n<ul>\n"
+    "<li><code>POST /v1/render</code>: a scene in, the image out</li>\n"
+    "<li><code>POST /v1/jobs</code>: a render with progress, events and cancel</li>\n"
+    "<li><a href=\"/v1/examples\"><code>GET /v1/examples</code></a>: the example scenes</li>\n"
+    "<li><a href=\"/healthz\">/healthz</a>, <a href=\"/readyz\">/readyz</a>, "
+    "<a href=\"/metrics\">/metrics</a></li>\n</ul>\n"
+    "<pre>curl --data-binary @scenes/whitted.json http://HOST/v1/render -o whitted.png</pre>\n"
+    "</body>\n</html>\n";
+
+}  // namespace
+
+struct HttpApi::Impl {
+    Impl(ServerOptions o, Examples e, AccessLog::Sink sink)
+        : options(std::move(o)),
+          examples(std::move(e)),
+          log(std::move(sink)),
+          jobs(JobSettings{options.max_concurrent, options.max_queue, options.threads,
+                           options.render_timeout_s, options.max_jobs, options.job_ttl_s},
+               metrics) {
+        configure();
+        add_routes();
+    }
+
+    void configure();
+    void add_routes();
+
+    // Route, method, declared size and (for a render) a free slot: what can be refused
+    // before the body is read, both on `Expect: 100-continue` and before routing.
+    std::optional<ApiError> precheck(const Request& req) const;
+    void open_trace();
+
+    // Handlers: each parses, calls, writes; errors go through write_error().
+    void render(const Request& req, Response& res, const ContentReader& reader);
+    void submit_job(const Request& req, Response& res, const ContentReader& reader);
+    void job_status(const Request& req, Response& res);
+    void job_image(const Request& req, Response& res);
+    void job_events(const Request& req, Response& res);
+    void cancel_job(const Request& req, Response& res);
+    void readyz(Response& res) const;
+    void metrics_text(Response& res);
+
+    Expected<RenderRequest, ApiError> read_render_request(const Request& req,
+                                                          const ContentReader& reader) const;
+    Expected<std::shared_ptr<Job>, ApiError> find_job(const Request& req);
+
+    const ServerOptions options;
+    const Examples examples;
+    AccessLog log;
+    Metrics metrics;
+    JobManager jobs;
+    std::atomic<int> streams{0};        // event streams open
+    std::atomic<int> open_requests{0};  // requests between their headers and the logger
+    std::atomic<bool> draining{false};
+    httplib::Server http;
+    std::thread listener;
+    std::once_flag stopped;
+};
+
+// ---- Set-up ----
+
+void HttpApi::Impl::configure() {
+    // Every render or stream that waits holds a worker; with these many workers some are
+    // always left for short requests, however full the render slots and streams are.
+    const int workers =
+        options.max_concurrent + options.max_queue + options.max_streams + kSpareWorkers;
+    http.new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
+    // A backstop: the checks before the body refuse larger bodies first.
+    http.set_payload_max_length(options.limits.max_body_bytes);
+    // Small answers go out at once rather than waiting for an ACK (Nagle): headers and body
+    // are written separately.
+    http.set_tcp_nodelay(true);
+    http.set_keep_alive_max_count(100);
+    http.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
+
+    http.set_expect_100_continue_handler([this](const Request& req, Response& res) {
+        open_trace();
+        if (const auto refused = precheck(req)) {
+            write_error(res, *refused);
+            return refused->status;
+        }
+        return 100;
+    });
+    http.set_pre_routing_handler([this](const Request& req, Response& res) {
+        open_trace();
+        // Only POST handlers read bodies; the connection of any other request that came with
+        // one is ended after the answer (see the logger), and the answer says so.
+        if (req.method != "POST" && has_body(req)) res.set_header("Connection", "close");
+        if (req.method == "OPTIONS") {
+            if (const Route* route = match_route(req.path)) {
+                res.status = 204;
+                res.set_header("Allow", std::string(route->allow) + ", OPTIONS");
+                return HandlerResponse::Handled;
+            }
+        }
+        if (const auto refused = precheck(req)) {
+            write_error(res, *refused);
+            return HandlerResponse::Handled;
+        }
+        return HandlerResponse::Unhandled;
+    });
+    // Statuses cpp-httplib answers by itself (a request it cannot parse, a URI too long...)
+    // get the same error body as ours. Always "Handled", even when a handler wrote the body,
+    // because only then does this version compute the answer's Content-Length.
+    http.set_error_handler(
+        httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
+            if (res.body.empty() && !res.content_provider_) {
+                write_error(res, library_status(res.status));
+            }
+            // A refusal before the body was read ends the connection (see the logger).
+            if (has_body(req) && !t_trace.body_read && !res.has_header("Connection")) {
+                res.set_header("Connection", "close");
+            }
+            return HandlerResponse::Handled;
+        }));
+    http.set_exception_handler([](const Request&, Response& res, std::exception_ptr error) {
+        try {
+            std::rethrow_exception(error);
+        } catch (const std::bad_alloc&) {
+            write_error(res, out_of_memory());
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "tessera-server: internal error: %s\n", e.what());
+            write_error(res, internal(e.what()));
+        } catch (...) {
+            write_error(res, internal("unknown exception"));
+        }
+    });
+    http.set_logger([this](const Request& req, const Response& res) {
+        double ms = 0;
+        std::uint64_t bytes = !res.body.empty() ? res.body.size() : res.content_length_;
+        // The logger runs once the answer is written: the moment to end a connection whose
+        // request body is still unread.
+        if (has_body(req) && !t_trace.body_read) probe_for(req).end_unread(kLinger);
+        if (t_trace.open) {
+            ms = std::chrono::duration<double, std::milli>(Clock::now() - t_trace.start).count();
+            if (bytes == 0) bytes = t_trace.streamed;
+            t_trace = RequestTrace{};
+            --open_requests;
+        }
+        log.write({req.remote_addr, req.method, req.target, res.status, bytes, ms});
+        const Route* route = match_route(req.path);
+        metrics.count_request(route ? route->pattern : "unmatched", res.status);
+    });
+}
+
+void HttpApi::Impl::open_trace() {
+    if (t_trace.open) return;  // Expect: 100-continue opened it already
+    t_trace = RequestTrace{true, Clock::now(), 0};
+    ++open_requests;
+}
+
+std::optional<ApiError> HttpApi::Impl::precheck(const Request& req) const {
+    const Route* route = match_route(req.path);
+    if (!route) return not_found("no route " + req.path + " (see docs/http-api.md)");
+    if (!allows(*route, req.method)) {
+        return method_not_allowed(req.method, req.path, std::string(route->allow));
+    }
+    if (auto refused = check_content_length(req.get_header_value("Content-Length"),
+                                            options.limits.max_body_bytes)) {
+        return refused;
+    }
+    if (route->renders) return jobs.admission();
+    return std::nullopt;
+}
+
+void HttpApi::Impl::add_routes() {
+    http.Get("/", [](const Request&, Response& res) {
+        res.set_content(std::string(kPlaceholderPage), "text/html; charset=utf-8");
+    });
+    http.Get("/healthz", [](const Request&, Response& res) {
+        res.set_content("{\"status\":\"ok\"}\n", "application/json");
+    });
+    http.Get("/readyz", [this](const Request&, Response& res) { readyz(res); });
+    http.Get("/metrics", [this](const Request&, Response& res) { metrics_text(res); });
+    http.Get("/v1/examples", [this](const Request&, Response& res) {
+        res.set_content(examples.json, "application/json");
+    });
+    // Bodies are read through a ContentReader: this version would otherwise read any body,
+    // whatever its size, before the handler runs, and parse a form-encoded one (curl -d's
+    // default type) into query parameters.
+    http.Post("/v1/render", [this](const Request& req, Response& res, const ContentReader& r) {
+        render(req, res, r);
+    });
+    http.Post("/v1/jobs", [this](const Request& req, Response& res, const ContentReader& r) {
+        submit_job(req, res, r);
+    });
+    http.Get(R"(/v1/jobs/([^/]+))",
+             [this](const Request& req, Response& res) { job_status(req, res); });
+    // A DELETE body is never read (a ContentReader left unused).
+    http.Delete(R"(/v1/jobs/([^/]+))", [this](const Request& req, Response& res,
+                                              const ContentReader&) { cancel_job(req, res); });
+    http.Get(R"(/v1/jobs/([^/]+)/image)",
+             [this](const Request& req, Response& res) { job_image(req, res); });
+    http.Get(R"(/v1/jobs/([^/]+)/events)",
+             [this](const Request& req, Response& res) { job_events(req, res); });
+}
+
+// ---- Handlers ----
+
+namespace {
+
+// The body, read up to the limit. A request without Content-Length or chunked encoding has
+// no body (RFC 9112); this version would otherwise wait for the connection to close.
+Expected<std::string, ApiError> read_body(const Request& req, const ContentReader& reader,
+                                          std::uint64_t limit) {
+    if (req.is_multipart_form_data()) {
+        return Unexpected{bad_request(
+            "multipart/form-data bodies are not taken: send the scene itself as the body "
+            "(curl --data-binary @scene.json)")};
+    }
+    const std::string encoding = req.get_header_value("Transfer-Encoding");
+    const bool chunked = encoding.find("chunked") != std::string::npos;
+    if (!has_body(req)) {
+        t_trace.body_read = true;
+        return std::string{};
+    }
+    std::string body;
+    if (!chunked) {
+        // Already checked against the limit before routing.
+        const std::string length = req.get_header_value("Content-Length");
+        std::size_t size = 0;
+        std::from_chars(length.data(), length.data() + length.size(), size);
+        body.reserve(std::min<std::size_t>(size, limit));
+    }
+    bool over = false;
+    const bool ok = reader([&](const char* data, std::size_t length) {
+        // Counted after decompression too (Content-Encoding: gzip), so a small compressed
+        // body cannot unpack into a huge one.
+        if (body.size() + length > limit) {
+            over = true;
+            return false;
+        }
+        body.append(data, length);
+        return true;
+    });
+    if (over) return Unexpected{body_too_large(0, limit)};
+    if (!ok) return Unexpected{bad_request("the body could not be read to its end")};
+    t_trace.body_read = true;
+    return body;
+}
+
+void set_stats_headers(Response& res, const RenderStats& stats) {
+    char ms[32];
+    std::snprintf(ms, sizeof ms, "%.3f", stats.ms);
+    res.set_header("X-Render-Ms", ms);
+    res.set_header("X-Rays", std::to_string(stats.rays()));
+    res.set_header("X-Samples", std::to_string(stats.samples));
+}
+
+// The image as the answer, streamed from the shared bytes (no copy into the body).
+void write_image(Response& res, const JobImage& image) {
+    res.status = 200;
+    res.set_header("Cache-Control", "no-store");
+    if (image.status.stats) set_stats_headers(res, *image.status.stats);
+    const auto bytes = image.bytes;
+    res.set_content_provider(bytes->size(), std::string(image_media_type(image.status.format)),
+                             [bytes](std::size_t offset, std::size_t length, DataSink& sink) {
+                                 const std::size_t n = std::min<std::size_t>(length, 1 << 16);
+                                 return sink.write(
+                                     reinterpret_cast<const char*>(bytes->data()) + offset, n);
+                             });
+}
+
+void write_json(Response& res, int status, const nlohmann::json& body) {
+    res.status = status;
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(json_text(body) + "\n", "application/json");
+}
+
+}  // namespace
+
+Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(
+    const Request& req, const ContentReader& reader) const {
+    auto query = parse_render_query(req.params);
+    if (!query) return Unexpected{query.error()};
+    auto body = read_body(req, reader, options.limits.max_body_bytes);
+    if (!body) return Unexpected{body.error()};
+    return check_render_request(std::move(query).value(), *body,
+                                req.get_header_value("Content-Type"), options.limits);
+}
+
+void HttpApi::Impl::render(const Request& req, Response& res, const ContentReader& reader) {
+    auto request = read_render_request(req, reader);
+    if (!request) return write_error(res, request.error());
+    auto started = jobs.start(std::move(request).value(), /*keep=*/false);
+    if (!started) return write_error(res, started.error());
+    const std::shared_ptr<Job> job = *started;
+
+    // The render runs on the render pool; this worker only waits for it, watching its client.
+    const ConnectionProbe probe = probe_for(req);
+    while (!job->wait_ended(kProbeInterval)) {
+        if (probe.peer_gone()) job->stop(StopReason::disconnect);
+    }
+    const JobImage image = job->image();
+    if (image.status.state == JobState::done) return write_image(res, image);
+    write_error(res, image.status.error.value_or(client_closed()));
+}
+
+void HttpApi::Impl::submit_job(const Request& req, Response& res, const ContentReader& reader) {
+    auto request = read_render_request(req, reader);
+    if (!request) return write_error(res, request.error());
+    auto started = jobs.start(std::move(request).value(), /*keep=*/true);
+    if (!started) return write_error(res, started.error());
+    const std::shared_ptr<Job> job = *started;
+    const std::string url = "/v1/jobs/" + job->id();
+    res.set_header("Location", url);
+    write_json(res, 202,
+               {{"id", job->id()},
+                {"status", url},
+                {"image", url + "/image"},
+                {"events", url + "/events"},
+                {"state", state_name(job->status().state)}});
+}
+
+Expected<std::shared_ptr<Job>, ApiError> HttpApi::Impl::find_job(const Request& req) {
+    const std::string id = req.matches.size() > 1 ? req.matches[1].str() : std::string();
+    if (auto job = jobs.find(id)) return job;
+    return Unexpected{
+        not_found("no job " + id + " (never submitted, or finished and forgotten since)")};
+}
+
+void HttpApi::Impl::job_status(const Request& req, Response& res) {
+    const auto job = find_job(req);
+    if (!job) return write_error(res, job.error());
+    write_json(res, 200, status_json((*job)->status(), (*job)->id()));
+}
+
+void HttpApi::Impl::job_image(const Request& req, Response& res) {
+    const auto job = find_job(req);
+    if (!job) return write_error(res, job.error());
+    const JobImage image = (*job)->image();
+    write_image(res, image);
+    res.set_header("X-Job-State", std::string(state_name(image.status.state)));
+    res.set_header("X-Tiles-Done", std::to_string(image.status.tiles_done));
+    res.set_header("X-Tiles-Total", std::to_string(image.status.tiles_total));
+}
+
+void HttpApi::Impl::cancel_job(const Request& req, Response& res) {
+    const auto job = find_job(req);
+    if (!job) return write_error(res, job.error());
+    (*job)->stop(StopReason::user);
+    const bool ended = (*job)->wait_ended(kCancelWait);
+    write_json(res, ended ? 200 : 202, status_json((*job)->status(), (*job)->id()));
+}
+
+void HttpApi::Impl::job_events(const Request& req, Response& res) {
+    const auto job = find_job(req);
+    if (!job) return write_error(res, job.error());
+    std::size_t last_seen = 0;
+    const std::string last_id = req.get_header_value("Last-Event-ID");
+    std::from_chars(last_id.data(), last_id.data() + last_id.size(), last_seen);
+    auto stream = std::make_shared<EventStream>(*job, last_seen);
+    if (stream->seen_everything()) {
+        res.status = 204;  // an EventSource does not reconnect after a 204
+        return;
+    }
+    if (streams.fetch_add(1) >= options.max_streams) {
+        --streams;
+        return write_error(res, too_many_streams(options.max_streams, kStreamRetryAfterS));
+    }
+    res.set_header("Cache-Control", "no-store");
+    res.set_header("X-Accel-Buffering", "no");  // proxies: pass events on as they come
+    const ConnectionProbe probe = probe_for(req);
+    // The provider blocks in next() for up to kEventWait, so the writer loop never spins; it
+    // stops when the peer has gone, a write fails, or the last event is out.
+    res.set_chunked_content_provider(
+        "text/event-stream",
+        [stream, probe](std::size_t, DataSink& sink) {
+            if (!sink.is_writable() || probe.peer_gone()) return false;
+            const std::string text = stream->next(kEventWait);
+            if (!text.empty()) {
+                if (!sink.write(text.data(), text.size())) return false;
+                t_trace.streamed += text.size();
+            }
+            if (stream->ended()) sink.done();
+            return true;
+        },
+        [this](bool) { --streams; });
+}
+
+void HttpApi::Impl::readyz(Response& res) const {
+    if (draining) return write_error(res, server::draining(5));
+    res.set_content("{\"status\":\"ready\"}\n", "application/json");
+}
+
+void HttpApi::Impl::metrics_text(Response& res) {
+    const Gauges gauges{jobs.queued(), jobs.running(), streams.load(), jobs.kept()};
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(metrics.text(gauges), "text/plain; version=0.0.4; charset=utf-8");
+}
+
+// ---- HttpApi ----
+
+HttpApi::HttpApi(ServerOptions options, Examples examples, AccessLog::Sink log_sink)
+    : impl_(std::make_unique<Impl>(std::move(options), std::move(examples), std::move(log_sink))) {}
+
+HttpApi::~HttpApi() {
+    impl_->jobs.stop_accepting();
+    impl_->jobs.stop_all(StopReason::drain);
+    stop();
+}
+
+Expected<int, std::string> HttpApi::start() {
+    Impl& i = *impl_;
+    errno = 0;
+    const int port =
+        i.options.port == 0
+            ? i.http.bind_to_any_port(i.options.host)
+            : (i.http.bind_to_port(i.options.host, i.options.port) ? i.options.port : -1);
+    if (port <= 0) {
+        const std::string why = errno != 0 ? std::strerror(errno) : "cannot bind";
+        return Unexpected{"cannot listen on " + i.options.host + ":" +
+                          std::to_string(i.options.port) + ": " + why};
+    }
+    i.listener = std::thread([&i] { i.http.listen_after_bind(); });
+    // stop() works only once the server runs; wait for that, so that a stop right after
+    // start is not lost.
+    for (int tries = 0; !i.http.is_running() && tries < 5000; ++tries)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return port;
+}
+
+void HttpApi::begin_drain() {
+    impl_->draining = true;
+    impl_->jobs.stop_accepting();
+}
+
+void HttpApi::drain(std::chrono::seconds timeout) {
+    Impl& i = *impl_;
+    begin_drain();
+    const bool had_work = !i.jobs.wait_idle(Clock::now());
+    if (!i.jobs.wait_idle(Clock::now() + timeout)) {
+        i.jobs.stop_all(StopReason::drain);
+        i.jobs.wait_idle(Clock::now() + kCancelGrace);
+    }
+    // The last answers (an image just rendered, a stream's last event) go out before the
+    // listener stops; stopping it cuts off what is being written. A client that polls a job
+    // it submitted gets a moment to see it end and fetch its image.
+    if (had_work) std::this_thread::sleep_for(kResultGrace);
+    const auto deadline = Clock::now() + kAnswerGrace;
+    while ((i.open_requests > 0 || i.streams > 0) && Clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    stop();
+}
+
+void HttpApi::cancel_renders() {
+    impl_->jobs.stop_all(StopReason::drain);
+}
+
+void HttpApi::stop() {
+    Impl& i = *impl_;
+    std::call_once(i.stopped, [&i] {
+        if (i.http.is_running()) i.http.stop();
+        if (i.listener.joinable()) i.listener.join();
+    });
+}
+
+}  // namespace tessera::server

@@ -1,0 +1,93 @@
+// tessera-server: the render service (docs/http-api.md, docs/cli.md). Parses the command line,
+// loads the example scenes, starts the HTTP API, and drains on SIGTERM or SIGINT.
+#include <pthread.h>
+
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "examples.h"
+#include "http_api.h"
+#include "options.h"
+
+namespace {
+
+constexpr int kExitFailed = 1;  // could not start: port taken, examples unreadable
+constexpr int kExitUsage = 2;
+
+// Blocks SIGINT and SIGTERM in this thread and in every thread started after it, so that they
+// arrive only where sigwait() asks for them, never in the middle of a worker.
+sigset_t block_stop_signals() {
+    sigset_t signals;
+    sigemptyset(&signals);
+    sigaddset(&signals, SIGINT);
+    sigaddset(&signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    return signals;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace tessera::server;
+    const std::vector<std::string_view> args(argv + 1, argv + argc);
+    const auto parsed = parse_server_options(args, process_environment());
+    if (!parsed) {
+        std::fprintf(stderr, "%s\n(see 'tessera-server --help')\n", parsed.error().message.c_str());
+        return kExitUsage;
+    }
+    if (const auto* text = std::get_if<ShowText>(&*parsed)) {
+        std::fputs(text->text.c_str(), stdout);
+        return 0;
+    }
+    ServerOptions options = std::get<ServerOptions>(*parsed);
+
+    // Examples: a directory the user named must be readable; the default one may be missing
+    // (an installed server without the repository), which only leaves /v1/examples empty.
+    Examples examples;
+    const bool named = !options.examples_dir.empty();
+    const std::string dir = named ? options.examples_dir : default_examples_dir();
+    if (!dir.empty()) {
+        auto loaded = load_examples(dir);
+        if (!loaded && named) {
+            std::fprintf(stderr, "tessera-server: --examples-dir %s\n", loaded.error().c_str());
+            return kExitFailed;
+        }
+        if (loaded) examples = std::move(loaded).value();
+    }
+    if (dir.empty())
+        std::fprintf(stderr, "tessera-server: no scenes/ found: /v1/examples is empty\n");
+    for (const std::string& skipped : examples.skipped)
+        std::fprintf(stderr, "tessera-server: example skipped: %s\n", skipped.c_str());
+
+    const sigset_t stop_signals = block_stop_signals();
+    HttpApi api(options, std::move(examples));
+    const auto port = api.start();
+    if (!port) {
+        std::fprintf(stderr, "tessera-server: %s\n", port.error().c_str());
+        return kExitFailed;
+    }
+    // The one line on standard output, for people and for scripts that started it on port 0.
+    const bool ipv6 = options.host.find(':') != std::string::npos;
+    std::printf("tessera-server: listening on http://%s%s%s:%d/\n", ipv6 ? "[" : "",
+                options.host.c_str(), ipv6 ? "]" : "", *port);
+    std::fflush(stdout);
+
+    int signal_number = 0;
+    sigwait(&stop_signals, &signal_number);
+    std::fprintf(stderr, "tessera-server: %s: draining (renders in flight get up to %d s)\n",
+                 signal_number == SIGINT ? "SIGINT" : "SIGTERM", options.drain_timeout_s);
+    // A second signal (Ctrl-C again) cuts the drain short: the renders are cancelled now.
+    std::thread([&api, stop_signals] {
+        int again = 0;
+        sigwait(&stop_signals, &again);
+        std::fprintf(stderr, "tessera-server: second signal: cancelling the renders\n");
+        api.cancel_renders();
+    }).detach();
+    api.drain(std::chrono::seconds(options.drain_timeout_s));
+    std::fprintf(stderr, "tessera-server: stopped\n");
+    return 0;
+}

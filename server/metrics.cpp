@@ -1,0 +1,110 @@
+#include "metrics.h"
+
+#include <charconv>
+
+namespace tessera::server {
+
+namespace {
+
+// A value as Prometheus reads it: the shortest text that reads back as the same double.
+std::string number(double v) {
+    char buffer[32];
+    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+    return ec == std::errc() ? std::string(buffer, end) : "NaN";
+}
+
+// Label values may hold any text; the format escapes backslash, quote and newline.
+std::string label_value(std::string_view v) {
+    std::string out;
+    for (char c : v) {
+        if (c == '\\' || c == '"') {
+            out += '\\';
+            out += c;
+        } else if (c == '\n') {
+            out += "\\n";
+        } else {
+            out += c;
+        }
+    }
+    return out;
+}
+
+void header(std::string& out, std::string_view name, std::string_view type, std::string_view help) {
+    out += "# HELP ";
+    out += name;
+    out += ' ';
+    out += help;
+    out += "\n# TYPE ";
+    out += name;
+    out += ' ';
+    out += type;
+    out += '\n';
+}
+
+}  // namespace
+
+void Metrics::count_request(std::string_view route, int status) {
+    const std::lock_guard lock(mutex_);
+    ++requests_[{std::string(route), status}];
+}
+
+void Metrics::count_render(std::string_view outcome, double seconds, std::uint64_t rays) {
+    const std::lock_guard lock(mutex_);
+    ++renders_[std::string(outcome)];
+    rays_ += rays;
+    if (outcome != "done") return;
+    ++render_count_;
+    render_seconds_sum_ += seconds;
+    for (std::size_t i = 0; i < kBuckets.size(); ++i) {
+        if (seconds <= kBuckets[i]) {
+            ++bucket_counts_[i];
+            break;
+        }
+    }
+}
+
+std::string Metrics::text(const Gauges& gauges) const {
+    const std::lock_guard lock(mutex_);
+    std::string out;
+    header(out, "tessera_http_requests_total", "counter",
+           "HTTP requests answered, by route and status.");
+    for (const auto& [key, count] : requests_) {
+        out += "tessera_http_requests_total{route=\"" + label_value(key.first) + "\",status=\"" +
+               std::to_string(key.second) + "\"} " + std::to_string(count) + "\n";
+    }
+
+    header(out, "tessera_render_seconds", "histogram",
+           "Trace time of renders that finished, in seconds.");
+    std::uint64_t cumulative = 0;
+    for (std::size_t i = 0; i < kBuckets.size(); ++i) {
+        cumulative += bucket_counts_[i];
+        out += "tessera_render_seconds_bucket{le=\"" + number(kBuckets[i]) + "\"} " +
+               std::to_string(cumulative) + "\n";
+    }
+    out += "tessera_render_seconds_bucket{le=\"+Inf\"} " + std::to_string(render_count_) + "\n";
+    out += "tessera_render_seconds_sum " + number(render_seconds_sum_) + "\n";
+    out += "tessera_render_seconds_count " + std::to_string(render_count_) + "\n";
+
+    header(out, "tessera_renders_total", "counter",
+           "Renders that ended, by outcome (done, failed, cancelled).");
+    for (const auto& [outcome, count] : renders_) {
+        out += "tessera_renders_total{outcome=\"" + label_value(outcome) + "\"} " +
+               std::to_string(count) + "\n";
+    }
+
+    header(out, "tessera_rays_total", "counter",
+           "Rays traced (camera, shadow, reflection, refraction), by every render.");
+    out += "tessera_rays_total " + std::to_string(rays_) + "\n";
+
+    header(out, "tessera_render_queue_length", "gauge", "Renders accepted and waiting for a slot.");
+    out += "tessera_render_queue_length " + std::to_string(gauges.queue_length) + "\n";
+    header(out, "tessera_renders_in_flight", "gauge", "Renders being traced now.");
+    out += "tessera_renders_in_flight " + std::to_string(gauges.renders_in_flight) + "\n";
+    header(out, "tessera_event_streams", "gauge", "Job event streams open now.");
+    out += "tessera_event_streams " + std::to_string(gauges.event_streams) + "\n";
+    header(out, "tessera_jobs_kept", "gauge", "Jobs known to GET /v1/jobs/ID, finished or not.");
+    out += "tessera_jobs_kept " + std::to_string(gauges.jobs_kept) + "\n";
+    return out;
+}
+
+}  // namespace tessera::server

@@ -1,0 +1,52 @@
+// The server's counters and the Prometheus text format (version 0.0.4) they are read in:
+// requests by route and status, render seconds as a histogram, rays traced, renders by
+// outcome, and gauges (queue length, renders in flight, event streams, jobs kept) read at
+// scrape time.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <utility>
+
+namespace tessera::server {
+
+// Values that are read, not counted: taken from their owners when /metrics is asked for.
+struct Gauges {
+    int queue_length = 0;
+    int renders_in_flight = 0;
+    int event_streams = 0;
+    std::size_t jobs_kept = 0;
+};
+
+class Metrics {
+  public:
+    // Upper bounds of the render-seconds buckets (the +Inf bucket comes on top).
+    static constexpr std::array<double, 14> kBuckets = {0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5,
+                                                        1,     2.5,  5,     10,   30,  120,  600};
+
+    // One answered request; `route` is the route's pattern ("/v1/jobs/{id}"), never the raw
+    // path, so that the number of series stays bounded.
+    void count_request(std::string_view route, int status);
+
+    // One render that ended: its trace seconds (observed only for finished renders), the rays
+    // it traced (whatever the outcome), and the outcome ("done", "failed", "cancelled").
+    void count_render(std::string_view outcome, double seconds, std::uint64_t rays);
+
+    // The exposition text.
+    std::string text(const Gauges& gauges) const;
+
+  private:
+    mutable std::mutex mutex_;
+    std::map<std::pair<std::string, int>, std::uint64_t> requests_;
+    std::map<std::string, std::uint64_t> renders_;
+    std::array<std::uint64_t, kBuckets.size()> bucket_counts_{};  // not cumulative
+    std::uint64_t render_count_ = 0;
+    double render_seconds_sum_ = 0;
+    std::uint64_t rays_ = 0;
+};
+
+}  // namespace tessera::server

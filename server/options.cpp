@@ -1,0 +1,209 @@
+#include "options.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cstdlib>
+#include <set>
+#include <thread>
+#include <vector>
+
+namespace tessera::server {
+
+namespace {
+
+// Kept in step with project(VERSION) in the top-level CMakeLists.txt.
+constexpr std::string_view kVersion = "0.1.0";
+
+int core_count() {
+    return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// One flag: its name, the range of its value, where the value goes, and its line of help.
+// Integer flags have low <= high; text flags have low > high.
+struct Flag {
+    std::string_view name;
+    std::string_view placeholder;
+    std::string_view help;
+    std::int64_t low = 0;
+    std::int64_t high = -1;
+    void (*set_int)(ServerOptions&, std::int64_t) = nullptr;
+    void (*set_text)(ServerOptions&, std::string) = nullptr;
+    bool is_text() const { return set_text != nullptr; }
+};
+
+// The order is the order of --help.
+const std::vector<Flag>& flags() {
+    static const std::vector<Flag> table = {
+        {"--host", "ADDR", "address to listen on (default 127.0.0.1: this machine only)", 0, -1,
+         nullptr, [](ServerOptions& o, std::string v) { o.host = std::move(v); }},
+        {"--port", "N", "TCP port, 0 for any free one (default 8080)", 0, 65535,
+         [](ServerOptions& o, std::int64_t v) { o.port = static_cast<int>(v); }},
+        {"--threads", "N", "tracing threads per render, 0: one per core (default 0)", 0, 4096,
+         [](ServerOptions& o, std::int64_t v) { o.threads = static_cast<int>(v); }},
+        {"--max-body-mb", "N", "largest request body, MiB (default 64)", 1, 1 << 20,
+         [](ServerOptions& o, std::int64_t v) {
+             o.limits.max_body_bytes = static_cast<std::uint64_t>(v) << 20;
+         }},
+        {"--max-pixels", "N", "most pixels one render may have (default 16000000)", 1,
+         std::int64_t{1} << 40, [](ServerOptions& o, std::int64_t v) { o.limits.max_pixels = v; }},
+        {"--max-samples", "N",
+         "most camera samples per pixel, and shadow rays per area light (default 4096)", 1, 1 << 30,
+         [](ServerOptions& o, std::int64_t v) { o.limits.max_samples = static_cast<int>(v); }},
+        {"--max-depth", "N", "largest render.max_depth (default 32)", 0, 1000,
+         [](ServerOptions& o, std::int64_t v) { o.limits.max_depth = static_cast<int>(v); }},
+        {"--max-triangles", "N", "most triangles per scene (default 10000000)", 0,
+         std::int64_t{1} << 40,
+         [](ServerOptions& o, std::int64_t v) {
+             o.limits.max_triangles = static_cast<std::uint64_t>(v);
+         }},
+        {"--max-concurrent", "N", "renders traced at once (default: the number of cores)", 1, 4096,
+         [](ServerOptions& o, std::int64_t v) { o.max_concurrent = static_cast<int>(v); }},
+        {"--max-queue", "N", "renders waiting for a free slot; more get 503 (default 64)", 0, 4096,
+         [](ServerOptions& o, std::int64_t v) { o.max_queue = static_cast<int>(v); }},
+        {"--max-streams", "N", "event streams open at once; more get 503 (default 16)", 1, 4096,
+         [](ServerOptions& o, std::int64_t v) { o.max_streams = static_cast<int>(v); }},
+        {"--render-timeout-s", "S", "longest a render may trace, seconds (default 600)", 1,
+         1'000'000,
+         [](ServerOptions& o, std::int64_t v) { o.render_timeout_s = static_cast<int>(v); }},
+        {"--drain-timeout-s", "S",
+         "on SIGTERM/SIGINT, how long renders in flight may take to finish (default 30)", 0,
+         1'000'000,
+         [](ServerOptions& o, std::int64_t v) { o.drain_timeout_s = static_cast<int>(v); }},
+        {"--max-jobs", "N", "finished jobs kept for GET; the oldest go first (default 100)", 0,
+         1'000'000, [](ServerOptions& o, std::int64_t v) { o.max_jobs = static_cast<int>(v); }},
+        {"--job-ttl-s", "S", "how long a finished job is kept, seconds (default 600)", 0,
+         100'000'000, [](ServerOptions& o, std::int64_t v) { o.job_ttl_s = static_cast<int>(v); }},
+        {"--examples-dir", "DIR",
+         "the scenes served by /v1/examples (default: the repository's scenes/)", 0, -1, nullptr,
+         [](ServerOptions& o, std::string v) { o.examples_dir = std::move(v); }},
+    };
+    return table;
+}
+
+// "--max-body-mb" -> "TESSERA_MAX_BODY_MB".
+std::string env_name(std::string_view flag) {
+    std::string name = "TESSERA_";
+    for (char c : flag.substr(2))
+        name += c == '-' ? '_' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    return name;
+}
+
+std::string help_text() {
+    std::string text =
+        "tessera-server: the Tessera render service, HTTP API v1 (docs/http-api.md).\n"
+        "\n"
+        "Usage: tessera-server [options]\n"
+        "\n"
+        "Options (each also read from the environment variable after it; a flag wins):\n";
+    for (const Flag& f : flags()) {
+        std::string left = "  " + std::string(f.name) + " " + std::string(f.placeholder);
+        left.resize(std::max<std::size_t>(left.size() + 1, 26), ' ');
+        text += left + std::string(f.help) + "\n";
+        text += std::string(26, ' ') + "[" + env_name(f.name) + "]\n";
+    }
+    text +=
+        "  -h, --help              print this help\n"
+        "  --version               print the version\n"
+        "\n"
+        "It prints the URL it listens on to standard output and one line per request to\n"
+        "standard error. SIGTERM or SIGINT drains: new work gets 503, renders in flight\n"
+        "finish (up to --drain-timeout-s), then it exits 0.\n"
+        "Exit status: 0 after a drain (also --help, --version), 1 when it cannot start (the\n"
+        "port is taken, the examples cannot be read), 2 on bad usage.\n";
+    return text;
+}
+
+const Flag* find_flag(std::string_view name) {
+    for (const Flag& f : flags()) {
+        if (f.name == name) return &f;
+    }
+    return nullptr;
+}
+
+// Sets the flag's value from `text`; the error says why not, after `source` (what the user
+// wrote: "--port abc" or "TESSERA_PORT=abc (for --port)").
+std::optional<std::string> apply(const Flag& flag, std::string_view text, const std::string& source,
+                                 ServerOptions& options) {
+    if (flag.is_text()) {
+        if (text.empty()) return source + ": must not be empty";
+        flag.set_text(options, std::string(text));
+        return std::nullopt;
+    }
+    std::int64_t value = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    const std::string range =
+        ": must be between " + std::to_string(flag.low) + " and " + std::to_string(flag.high);
+    if (ec == std::errc::result_out_of_range) return source + range;
+    if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
+        return source + ": not an integer";
+    }
+    if (value < flag.low || value > flag.high) return source + range;
+    flag.set_int(options, value);
+    return std::nullopt;
+}
+
+Unexpected<UsageError> usage(const std::string& message) {
+    return Unexpected{UsageError{"tessera-server: " + message}};
+}
+
+}  // namespace
+
+Environment process_environment() {
+    return [](const std::string& name) -> std::optional<std::string> {
+        if (const char* value = std::getenv(name.c_str())) return std::string(value);
+        return std::nullopt;
+    };
+}
+
+Expected<ParsedCommandLine, UsageError> parse_server_options(std::span<const std::string_view> args,
+                                                             const Environment& env) {
+    ServerOptions options;
+    options.max_concurrent = core_count();
+
+    // The environment first, so that a flag overrides it.
+    for (const Flag& f : flags()) {
+        const std::string name = env_name(f.name);
+        const std::optional<std::string> value = env ? env(name) : std::nullopt;
+        if (!value) continue;
+        const std::string source = name + "=" + *value + " (for " + std::string(f.name) + ")";
+        if (auto error = apply(f, *value, source, options)) return usage(*error);
+    }
+
+    std::set<std::string_view> seen;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        std::string_view arg = args[i];
+        if (arg == "-h" || arg == "--help") return ParsedCommandLine{ShowText{help_text()}};
+        if (arg == "--version") {
+            return ParsedCommandLine{ShowText{"tessera-server " + std::string(kVersion) + "\n"}};
+        }
+        std::optional<std::string_view> inline_value;
+        if (arg.starts_with("--")) {
+            if (const std::size_t eq = arg.find('='); eq != std::string_view::npos) {
+                inline_value = arg.substr(eq + 1);
+                arg = arg.substr(0, eq);
+            }
+        }
+        const Flag* flag = find_flag(arg);
+        if (!flag) {
+            if (arg.starts_with("-")) return usage("unknown option " + std::string(arg));
+            return usage("unexpected argument '" + std::string(arg) + "' (it takes only options)");
+        }
+        if (!seen.insert(flag->name).second) return usage(std::string(arg) + " given twice");
+        std::string_view value;
+        if (inline_value) {
+            value = *inline_value;
+        } else if (i + 1 < args.size()) {
+            value = args[++i];
+        } else {
+            return usage(std::string(arg) + " needs a value");
+        }
+        // The message quotes the flag as it was written.
+        const std::string source =
+            std::string(arg) + (inline_value ? "=" : " ") + std::string(value);
+        if (auto error = apply(*flag, value, source, options)) return usage(*error);
+    }
+    return ParsedCommandLine{std::move(options)};
+}
+
+}  // namespace tessera::server

@@ -1,0 +1,184 @@
+#include "request_checks.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <variant>
+#include <vector>
+
+#include "tessera/nff.h"
+#include "tessera/scene_json.h"
+
+namespace tessera::server {
+
+namespace {
+
+// The media type of a Content-Type value, lower case, without parameters ("; charset=...").
+std::string media_type(std::string_view content_type) {
+    std::string_view type = content_type.substr(0, content_type.find(';'));
+    while (!type.empty() && std::isspace(static_cast<unsigned char>(type.front())))
+        type.remove_prefix(1);
+    while (!type.empty() && std::isspace(static_cast<unsigned char>(type.back())))
+        type.remove_suffix(1);
+    std::string lower(type);
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return lower;
+}
+
+Expected<Region, ApiError> parse_region(std::string_view text) {
+    const auto refuse = [&](const std::string& why) {
+        return Unexpected{bad_request("region=" + std::string(text) + ": " + why)};
+    };
+    std::vector<int> parts;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t comma = std::min(text.find(',', start), text.size());
+        const std::string_view part = text.substr(start, comma - start);
+        int value = 0;
+        const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), value);
+        if (part.empty() || ec != std::errc() || end != part.data() + part.size()) {
+            return refuse("expected x,y,w,h (four integers)");
+        }
+        parts.push_back(value);
+        if (comma == text.size()) break;
+        start = comma + 1;
+    }
+    if (parts.size() != 4) return refuse("expected x,y,w,h (four integers)");
+    const Region r{parts[0], parts[1], parts[2], parts[3]};
+    if (r.x < 0 || r.y < 0) return refuse("x and y must be at least 0");
+    if (r.width < 1 || r.height < 1) return refuse("w and h must be at least 1");
+    return r;
+}
+
+std::string with_flag(std::int64_t limit, std::string_view flag) {
+    return std::to_string(limit) + " (" + std::string(flag) + ")";
+}
+
+}  // namespace
+
+Expected<RenderQuery, ApiError> parse_render_query(const QueryParams& params) {
+    RenderQuery query;
+    for (auto it = params.begin(); it != params.end(); it = params.upper_bound(it->first)) {
+        const std::string& key = it->first;
+        if (params.count(key) > 1) return Unexpected{bad_request(key + " given twice")};
+        const std::string& value = it->second;
+        if (key == "format") {
+            if (value == "png") {
+                query.format = ImageFormat::png;
+            } else if (value == "pfm") {
+                query.format = ImageFormat::pfm;
+            } else {
+                return Unexpected{bad_request("format=" + value + ": must be png or pfm")};
+            }
+        } else if (key == "region") {
+            auto region = parse_region(value);
+            if (!region) return Unexpected{region.error()};
+            query.region = *region;
+            query.region_text = value;
+        } else {
+            return Unexpected{
+                bad_request("unknown query parameter '" + key + "' (known: format, region)")};
+        }
+    }
+    return query;
+}
+
+std::optional<ApiError> check_content_length(std::string_view content_length,
+                                             std::uint64_t max_body_bytes) {
+    if (content_length.empty()) return std::nullopt;
+    std::uint64_t size = 0;
+    const auto [end, ec] =
+        std::from_chars(content_length.data(), content_length.data() + content_length.size(), size);
+    if (ec == std::errc::result_out_of_range) return body_too_large(0, max_body_bytes);
+    if (ec != std::errc() || end != content_length.data() + content_length.size()) {
+        return bad_request("Content-Length: " + std::string(content_length) +
+                           ": not a number of bytes");
+    }
+    if (size > max_body_bytes) return body_too_large(size, max_body_bytes);
+    return std::nullopt;
+}
+
+Expected<Scene, ApiError> parse_scene_body(std::string_view body, std::string_view content_type) {
+    const std::string type = media_type(content_type);
+    Expected<Scene, SceneError> parsed = type == "text/x-nff" || type == "application/x-nff"
+                                             ? parse_nff(body)
+                                         : type == "application/json" ? parse_scene(body)
+                                                                      : parse_scene_text(body, "");
+    if (!parsed) return Unexpected{scene_refused(parsed.error())};
+    return std::move(parsed).value();
+}
+
+std::optional<ApiError> check_limits(const Scene& scene, const RenderQuery& query,
+                                     const Limits& limits) {
+    const std::int64_t pixels =
+        query.region ? query.region->pixel_count()
+                     : static_cast<std::int64_t>(scene.image.width) * scene.image.height;
+    if (pixels > limits.max_pixels) {
+        const std::string what = query.region ? "region of " : "image of ";
+        return over_limit(what + std::to_string(pixels) + " pixels is over the limit of " +
+                              with_flag(limits.max_pixels, "--max-pixels"),
+                          query.region ? "" : "/image");
+    }
+    const RenderSettings& render = scene.render;
+    const std::string samples_limit = with_flag(limits.max_samples, "--max-samples");
+    if (render.samples > limits.max_samples) {
+        return over_limit("/render/samples: " + std::to_string(render.samples) +
+                              " samples per pixel is over the limit of " + samples_limit,
+                          "/render/samples");
+    }
+    if (render.adaptive && render.adaptive->max_samples > limits.max_samples) {
+        return over_limit(
+            "/render/adaptive/max_samples: " + std::to_string(render.adaptive->max_samples) +
+                " samples per pixel is over the limit of " + samples_limit,
+            "/render/adaptive/max_samples");
+    }
+    for (std::size_t i = 0; i < scene.lights.size(); ++i) {
+        const auto* rect = std::get_if<RectLight>(&scene.lights[i]);
+        if (rect && rect->samples > limits.max_samples) {
+            const std::string path = "/lights/" + std::to_string(i) + "/samples";
+            return over_limit(path + ": " + std::to_string(rect->samples) +
+                                  " shadow rays per point is over the limit of " + samples_limit,
+                              path);
+        }
+    }
+    if (render.max_depth > limits.max_depth) {
+        return over_limit("/render/max_depth: " + std::to_string(render.max_depth) +
+                              " is over the limit of " + with_flag(limits.max_depth, "--max-depth"),
+                          "/render/max_depth");
+    }
+    const std::uint64_t triangles = triangle_count(scene);
+    if (triangles > limits.max_triangles) {
+        return over_limit(
+            "/objects: " + std::to_string(triangles) + " triangles is over the limit of " +
+                with_flag(static_cast<std::int64_t>(limits.max_triangles), "--max-triangles"),
+            "/objects");
+    }
+    return std::nullopt;
+}
+
+std::optional<ApiError> check_region(const RenderQuery& query, const ImageSpec& image) {
+    if (!query.region) return std::nullopt;
+    const Region& r = *query.region;
+    // In 64 bits: x + w may pass INT_MAX.
+    if (static_cast<std::int64_t>(r.x) + r.width <= image.width &&
+        static_cast<std::int64_t>(r.y) + r.height <= image.height) {
+        return std::nullopt;
+    }
+    return bad_request("region=" + query.region_text + ": outside the " +
+                       std::to_string(image.width) + "x" + std::to_string(image.height) + " image");
+}
+
+Expected<RenderRequest, ApiError> check_render_request(RenderQuery query, std::string_view body,
+                                                       std::string_view content_type,
+                                                       const Limits& limits) {
+    auto scene = parse_scene_body(body, content_type);
+    if (!scene) return Unexpected{scene.error()};
+    if (auto refused = check_region(query, scene->image)) return Unexpected{*refused};
+    if (auto refused = check_limits(*scene, query, limits)) return Unexpected{*refused};
+    const Region region =
+        query.region.value_or(Region{0, 0, scene->image.width, scene->image.height});
+    return RenderRequest{std::move(scene).value(), std::move(query), region};
+}
+
+}  // namespace tessera::server

@@ -1,0 +1,65 @@
+// Everything checked about a render request before any work starts: the query parameters
+// (format, region), the body's size, the scene (JSON or NFF), and the limits. Each refusal is
+// an ApiError whose message names what is wrong, and for a limit, the limit, its value and
+// its flag ("image of 20000000 pixels is over the limit of 16000000 (--max-pixels)").
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "api_error.h"
+#include "options.h"
+#include "tessera/expected.h"
+#include "tessera/image_io.h"
+#include "tessera/region.h"
+#include "tessera/scene.h"
+
+namespace tessera::server {
+
+// The query parameters of POST /v1/render and POST /v1/jobs.
+struct RenderQuery {
+    ImageFormat format = ImageFormat::png;
+    std::optional<Region> region;  // checked against the image once the scene is known
+    std::string region_text;       // as given, for messages
+};
+
+// Query parameters as cpp-httplib hands them over (decoded, repeated keys kept).
+using QueryParams = std::multimap<std::string, std::string>;
+
+// format=png|pfm and region=x,y,w,h; any other parameter, or one given twice, is refused too,
+// so that nothing a client writes is ignored silently.
+Expected<RenderQuery, ApiError> parse_render_query(const QueryParams& params);
+
+// The body's declared size against the limit, before a byte of it is read: `content_length`
+// is the header's text ("" when absent).
+std::optional<ApiError> check_content_length(std::string_view content_length,
+                                             std::uint64_t max_body_bytes);
+
+// The scene in the body: NFF for Content-Type text/x-nff (or application/x-nff), JSON for
+// application/json, and otherwise whichever the text looks like (docs/http-api.md).
+Expected<Scene, ApiError> parse_scene_body(std::string_view body, std::string_view content_type);
+
+// The limits, in the order a reader meets them in the scene: pixels (the region's, else the
+// image's), samples, depth, triangles.
+std::optional<ApiError> check_limits(const Scene& scene, const RenderQuery& query,
+                                     const Limits& limits);
+
+// The region lies inside the scene's image.
+std::optional<ApiError> check_region(const RenderQuery& query, const ImageSpec& image);
+
+// A request that passed every check: the work to do.
+struct RenderRequest {
+    Scene scene;
+    RenderQuery query;
+    Region region;  // the pixels to render: the query's region or the whole image
+};
+
+// The checks after the body is read: the scene, its region, then the limits.
+Expected<RenderRequest, ApiError> check_render_request(RenderQuery query, std::string_view body,
+                                                       std::string_view content_type,
+                                                       const Limits& limits);
+
+}  // namespace tessera::server

@@ -1,0 +1,20 @@
+# The server's tests: a real server on port 0 in the test process with a real client
+# (server_tests), and the real program driven as a process (flags, exit codes, SIGTERM drain).
+add_executable(server_tests
+    access_log_test.cpp
+    connection_probe_test.cpp
+    http_api_test.cpp
+    jobs_test.cpp
+    metrics_test.cpp
+    options_test.cpp
+    render_pool_test.cpp
+    request_checks_test.cpp
+    test_server.cpp)
+target_link_libraries(server_tests PRIVATE tessera::server GTest::gtest_main tessera_warnings)
+target_compile_definitions(server_tests PRIVATE TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+add_test(NAME server_process
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/server_process_test.py
+                 $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
+set_tests_properties(server_process PROPERTIES TIMEOUT 180)

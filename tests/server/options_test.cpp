@@ -1,0 +1,150 @@
+// The command line and environment of tessera-server: defaults, every flag, the TESSERA_*
+// fallbacks, a flag beating its variable, and refusals that name the flag.
+#include "options.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <thread>
+#include <vector>
+
+namespace tessera::server {
+namespace {
+
+Environment env_of(std::map<std::string, std::string> vars) {
+    return [vars](const std::string& name) -> std::optional<std::string> {
+        const auto it = vars.find(name);
+        if (it == vars.end()) return std::nullopt;
+        return it->second;
+    };
+}
+
+Expected<ParsedCommandLine, UsageError> parse(std::vector<std::string_view> args,
+                                              std::map<std::string, std::string> env = {}) {
+    return parse_server_options(args, env_of(std::move(env)));
+}
+
+ServerOptions options(std::vector<std::string_view> args,
+                      std::map<std::string, std::string> env = {}) {
+    const auto parsed = parse(std::move(args), std::move(env));
+    EXPECT_TRUE(parsed) << (parsed ? "" : parsed.error().message);
+    if (!parsed || !std::holds_alternative<ServerOptions>(*parsed)) return {};
+    return std::get<ServerOptions>(*parsed);
+}
+
+std::string error(std::vector<std::string_view> args, std::map<std::string, std::string> env = {}) {
+    const auto parsed = parse(std::move(args), std::move(env));
+    EXPECT_FALSE(parsed);
+    return parsed ? "" : parsed.error().message;
+}
+
+TEST(ServerOptions, DefaultsAreTheSpecs) {
+    const ServerOptions o = options({});
+    EXPECT_EQ(o.host, "127.0.0.1");
+    EXPECT_EQ(o.port, 8080);
+    EXPECT_EQ(o.threads, 0);
+    EXPECT_EQ(o.limits.max_body_bytes, 64u << 20);
+    EXPECT_EQ(o.limits.max_pixels, 16'000'000);
+    EXPECT_EQ(o.limits.max_samples, 4096);
+    EXPECT_EQ(o.limits.max_depth, 32);
+    EXPECT_EQ(o.limits.max_triangles, 10'000'000u);
+    EXPECT_EQ(o.max_concurrent,
+              static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    EXPECT_EQ(o.max_queue, 64);
+    EXPECT_EQ(o.render_timeout_s, 600);
+    EXPECT_EQ(o.drain_timeout_s, 30);
+    EXPECT_EQ(o.max_streams, 16);
+    EXPECT_EQ(o.max_jobs, 100);
+    EXPECT_EQ(o.job_ttl_s, 600);
+    EXPECT_EQ(o.examples_dir, "");
+}
+
+TEST(ServerOptions, EveryFlag) {
+    const ServerOptions o = options({"--host",      "0.0.0.0",
+                                     "--port=9000", "--threads",
+                                     "3",           "--max-body-mb",
+                                     "2",           "--max-pixels",
+                                     "100",         "--max-samples",
+                                     "8",           "--max-depth",
+                                     "4",           "--max-triangles",
+                                     "9",           "--max-concurrent",
+                                     "5",           "--max-queue",
+                                     "0",           "--max-streams",
+                                     "7",           "--render-timeout-s",
+                                     "11",          "--drain-timeout-s",
+                                     "0",           "--max-jobs",
+                                     "12",          "--job-ttl-s",
+                                     "13",          "--examples-dir",
+                                     "/x"});
+    EXPECT_EQ(o.host, "0.0.0.0");
+    EXPECT_EQ(o.port, 9000);
+    EXPECT_EQ(o.threads, 3);
+    EXPECT_EQ(o.limits.max_body_bytes, 2u << 20);
+    EXPECT_EQ(o.limits.max_pixels, 100);
+    EXPECT_EQ(o.limits.max_samples, 8);
+    EXPECT_EQ(o.limits.max_depth, 4);
+    EXPECT_EQ(o.limits.max_triangles, 9u);
+    EXPECT_EQ(o.max_concurrent, 5);
+    EXPECT_EQ(o.max_queue, 0);
+    EXPECT_EQ(o.max_streams, 7);
+    EXPECT_EQ(o.render_timeout_s, 11);
+    EXPECT_EQ(o.drain_timeout_s, 0);
+    EXPECT_EQ(o.max_jobs, 12);
+    EXPECT_EQ(o.job_ttl_s, 13);
+    EXPECT_EQ(o.examples_dir, "/x");
+}
+
+TEST(ServerOptions, EnvironmentFallbacksAndTheFlagWins) {
+    const std::map<std::string, std::string> env = {{"TESSERA_PORT", "9100"},
+                                                    {"TESSERA_MAX_BODY_MB", "3"},
+                                                    {"TESSERA_HOST", "::1"},
+                                                    {"TESSERA_EXAMPLES_DIR", "/scenes"},
+                                                    {"TESSERA_RENDER_TIMEOUT_S", "7"}};
+    ServerOptions o = options({}, env);
+    EXPECT_EQ(o.port, 9100);
+    EXPECT_EQ(o.limits.max_body_bytes, 3u << 20);
+    EXPECT_EQ(o.host, "::1");
+    EXPECT_EQ(o.examples_dir, "/scenes");
+    EXPECT_EQ(o.render_timeout_s, 7);
+    o = options({"--port", "9200"}, env);
+    EXPECT_EQ(o.port, 9200);
+    EXPECT_EQ(o.limits.max_body_bytes, 3u << 20);
+}
+
+TEST(ServerOptions, RefusalsNameTheFlag) {
+    EXPECT_EQ(error({"--port", "abc"}), "tessera-server: --port abc: not an integer");
+    EXPECT_EQ(error({"--port", "70000"}),
+              "tessera-server: --port 70000: must be between 0 and 65535");
+    EXPECT_EQ(error({"--max-concurrent", "0"}),
+              "tessera-server: --max-concurrent 0: must be between 1 and 4096");
+    EXPECT_EQ(error({"--max-queue", "-1"}),
+              "tessera-server: --max-queue -1: must be between 0 and 4096");
+    EXPECT_EQ(error({"--threads"}), "tessera-server: --threads needs a value");
+    EXPECT_EQ(error({"--port", "1", "--port", "2"}), "tessera-server: --port given twice");
+    EXPECT_EQ(error({"--bogus", "1"}), "tessera-server: unknown option --bogus");
+    EXPECT_EQ(error({"serve"}),
+              "tessera-server: unexpected argument 'serve' (it takes only options)");
+    EXPECT_EQ(error({"--host="}), "tessera-server: --host=: must not be empty");
+    EXPECT_EQ(error({}, {{"TESSERA_PORT", "x"}}),
+              "tessera-server: TESSERA_PORT=x (for --port): not an integer");
+    // A bad variable is refused even when the flag would override it: it is still a mistake.
+    EXPECT_FALSE(parse({"--port", "1"}, {{"TESSERA_PORT", "x"}}));
+}
+
+TEST(ServerOptions, HelpAndVersion) {
+    for (std::string_view flag : {"--help", "-h"}) {
+        const auto parsed = parse({flag});
+        ASSERT_TRUE(parsed);
+        const auto& text = std::get<ShowText>(*parsed).text;
+        for (const char* mention : {"--max-body-mb", "TESSERA_MAX_BODY_MB", "--drain-timeout-s",
+                                    "--examples-dir", "Exit status"}) {
+            EXPECT_NE(text.find(mention), std::string::npos) << mention;
+        }
+    }
+    const auto version = parse({"--version"});
+    ASSERT_TRUE(version);
+    EXPECT_EQ(std::get<ShowText>(*version).text, "tessera-server 0.1.0\n");
+}
+
+}  // namespace
+}  // namespace tessera::server
