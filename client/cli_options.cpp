@@ -331,12 +331,7 @@ bool has_extension(std::string_view path, std::string_view extension) {
 
 std::optional<std::string> check_region_fits(const RenderArgs& args, int width, int height) {
     if (!args.region) return std::nullopt;
-    const Region& r = *args.region;
-    // In 64 bits: x + w may pass INT_MAX.
-    if (static_cast<std::int64_t>(r.x) + r.width <= width &&
-        static_cast<std::int64_t>(r.y) + r.height <= height) {
-        return std::nullopt;
-    }
+    if (args.region->fits_inside(width, height)) return std::nullopt;
     return "--region " + args.region_text + ": outside the " + std::to_string(width) + "x" +
            std::to_string(height) + " image";
 }

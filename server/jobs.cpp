@@ -15,9 +15,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 int tile_count(const Region& r) {
-    const auto across = (static_cast<std::int64_t>(r.width) + kTileSize - 1) / kTileSize;
-    const auto down = (static_cast<std::int64_t>(r.height) + kTileSize - 1) / kTileSize;
-    return static_cast<int>(across * down);
+    return static_cast<int>(plan_tiles(r, kTileSize).size());
 }
 
 std::shared_ptr<const std::vector<std::uint8_t>> share(std::vector<std::uint8_t> bytes) {

@@ -159,12 +159,7 @@ std::optional<ApiError> check_limits(const Scene& scene, const RenderQuery& quer
 
 std::optional<ApiError> check_region(const RenderQuery& query, const ImageSpec& image) {
     if (!query.region) return std::nullopt;
-    const Region& r = *query.region;
-    // In 64 bits: x + w may pass INT_MAX.
-    if (static_cast<std::int64_t>(r.x) + r.width <= image.width &&
-        static_cast<std::int64_t>(r.y) + r.height <= image.height) {
-        return std::nullopt;
-    }
+    if (query.region->fits_inside(image.width, image.height)) return std::nullopt;
     return bad_request("region=" + query.region_text + ": outside the " +
                        std::to_string(image.width) + "x" + std::to_string(image.height) + " image");
 }

@@ -215,19 +215,19 @@ class TransmittanceSearch {
     // ray through an edge, reported by both triangles) counts once.
     Color factor() {
         if (blocked_) return {0, 0, 0};
-        std::sort(crossings_.begin(), crossings_.end(), [](const Crossing& a, const Crossing& b) {
+        Crossing* c = list();
+        std::sort(c, c + count_, [](const Crossing& a, const Crossing& b) {
             return a.t < b.t || (a.t == b.t && a.prim < b.prim);
         });
         Color f{1, 1, 1};
-        for (std::size_t i = 0; i < crossings_.size(); ++i) {
-            const Crossing& c = crossings_[i];
-            if (i > 0 && c.object != kNoObject && c.object == crossings_[i - 1].object &&
-                c.t - crossings_[i - 1].t <= 1e-6 * c.t) {
+        for (std::size_t i = 0; i < count_; ++i) {
+            if (i > 0 && c[i].object != kNoObject && c[i].object == c[i - 1].object &&
+                c[i].t - c[i - 1].t <= 1e-6 * c[i].t) {
                 continue;
             }
-            const Material& m = w_.materials[c.material];
-            f = f *
-                (m.transparency * surface_color(m, leaf_ray_.ray.origin + c.t * leaf_ray_.ray.dir));
+            const Material& m = w_.materials[c[i].material];
+            f = f * (m.transparency *
+                     surface_color(m, leaf_ray_.ray.origin + c[i].t * leaf_ray_.ray.dir));
         }
         return f;
     }
@@ -244,15 +244,27 @@ class TransmittanceSearch {
             hint_ = {true, item};
             return false;
         }
-        crossings_.push_back({t, item.bits, object, material});
+        // A few crossings live in place; a ray through many transparent surfaces spills.
+        const Crossing crossing{t, item.bits, object, material};
+        if (count_ < kInPlace) {
+            in_place_[count_] = crossing;
+        } else {
+            if (count_ == kInPlace) spilled_.assign(in_place_, in_place_ + kInPlace);
+            spilled_.push_back(crossing);
+        }
+        ++count_;
         return true;
     }
+    Crossing* list() { return count_ <= kInPlace ? in_place_ : spilled_.data(); }
 
     const WorldData& w_;
     LeafRay leaf_ray_;
     BlockerHint& hint_;
     bool blocked_ = false;
-    std::vector<Crossing> crossings_;
+    static constexpr std::size_t kInPlace = 8;
+    Crossing in_place_[kInPlace];
+    std::size_t count_ = 0;
+    std::vector<Crossing> spilled_;
 };
 
 }  // namespace
@@ -373,10 +385,12 @@ Surface surface_at(const WorldData& w, const Ray& ray, const Hit& hit) {
 Color transmittance(const WorldData& w, const Ray& ray, double tmax, BlockerHint& hint) {
     TransmittanceSearch search(w, ray, tmax, hint);
     if (!search.done()) {
-        traverse(w.bvh, ray, search.tmax, [&](std::uint32_t first, std::uint32_t count, double&) {
-            search.visit_leaf(first, count);
-            return search.done();
-        });
+        // Any order: the crossings are sorted before they are multiplied.
+        traverse<false>(w.bvh, ray, search.tmax,
+                        [&](std::uint32_t first, std::uint32_t count, double&) {
+                            search.visit_leaf(first, count);
+                            return search.done();
+                        });
     }
     return search.factor();
 }

@@ -17,8 +17,7 @@ namespace tessera {
 namespace {
 
 void check_region(const Region& r, const ImageSpec& image) {
-    if (r.width <= 0 || r.height <= 0 || r.x < 0 || r.y < 0 || r.x > image.width - r.width ||
-        r.y > image.height - r.height) {
+    if (!r.fits_inside(image.width, image.height)) {
         throw std::invalid_argument("region " + std::to_string(r.x) + "," + std::to_string(r.y) +
                                     "," + std::to_string(r.width) + "," + std::to_string(r.height) +
                                     " is not inside the " + std::to_string(image.width) + "x" +
@@ -42,7 +41,7 @@ RenderResult render(const World& world, const RenderOptions& options) {
     const detail::WorldData& w = world.data();
     const Region region = options.region.value_or(Region{0, 0, w.image.width, w.image.height});
     check_region(region, w.image);
-    const std::vector<Region> tiles = detail::plan_tiles(region, std::max(1, options.tile_size));
+    const std::vector<Region> tiles = plan_tiles(region, std::max(1, options.tile_size));
     int threads = options.threads > 0
                       ? options.threads
                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

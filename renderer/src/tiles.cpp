@@ -1,11 +1,13 @@
 #include "tiles.h"
 
+#include "tessera/render.h"
+
 #include <algorithm>
 #include <atomic>
 #include <boost/asio/post.hpp>
 #include <boost/asio/thread_pool.hpp>
 
-namespace tessera::detail {
+namespace tessera {
 
 std::vector<Region> plan_tiles(const Region& region, int tile_size) {
     std::vector<Region> tiles;
@@ -17,6 +19,10 @@ std::vector<Region> plan_tiles(const Region& region, int tile_size) {
     }
     return tiles;
 }
+
+}  // namespace tessera
+
+namespace tessera::detail {
 
 void run_tiles(std::size_t count, int threads,
                const std::function<bool(std::size_t tile, int worker)>& work) {

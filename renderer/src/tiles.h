@@ -1,4 +1,4 @@
-// Cutting a region into tiles, and working through them on a thread pool.
+// Working through tiles on a thread pool (the tiles themselves: plan_tiles in render.h).
 #pragma once
 
 #include <cstddef>
@@ -8,10 +8,6 @@
 #include "tessera/region.h"
 
 namespace tessera::detail {
-
-// Square tiles of side `tile_size` (clipped at the region's right and bottom edges), in rows
-// from the top-left. Tiles are plain data: which pixels, nothing about who renders them.
-std::vector<Region> plan_tiles(const Region& region, int tile_size);
 
 // Calls work(tile, worker) for tile = 0, 1, ..., count - 1 on `threads` workers of a
 // boost::asio::thread_pool; `worker` in [0, threads) lets the caller keep per-thread state.

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <vector>
 
+#include "tessera/render.h"
 #include "tiles.h"
 
 namespace tessera::detail {
@@ -13,7 +14,7 @@ TEST(Tiles, CoverTheRegionExactlyOnce) {
     for (int size : {1, 7, 16, 64, 1000}) {
         const Region region{3, 5, 100, 37};
         std::vector<int> covered(100 * 37, 0);
-        for (const Region& t : plan_tiles(region, size)) {
+        for (const Region& t : tessera::plan_tiles(region, size)) {
             EXPECT_LE(t.width, size);
             EXPECT_LE(t.height, size);
             for (int y = t.y; y < t.y + t.height; ++y)
@@ -26,7 +27,7 @@ TEST(Tiles, CoverTheRegionExactlyOnce) {
 }
 
 TEST(Tiles, EdgeTilesAreClipped) {
-    const auto tiles = plan_tiles({0, 0, 10, 10}, 4);
+    const auto tiles = tessera::plan_tiles({0, 0, 10, 10}, 4);
     ASSERT_EQ(tiles.size(), 9u);
     EXPECT_EQ(tiles[2], (Region{8, 0, 2, 4}));
     EXPECT_EQ(tiles[8], (Region{8, 8, 2, 2}));
@@ -63,3 +64,18 @@ TEST(Tiles, PoolStopsHandingOutTilesAfterAStop) {
 
 }  // namespace
 }  // namespace tessera::detail
+
+namespace tessera {
+namespace {
+
+TEST(Tiles, RegionFitsInsideTheImage) {
+    EXPECT_TRUE((Region{0, 0, 640, 480}.fits_inside(640, 480)));
+    EXPECT_TRUE((Region{639, 479, 1, 1}.fits_inside(640, 480)));
+    EXPECT_FALSE((Region{639, 479, 2, 1}.fits_inside(640, 480)));
+    EXPECT_FALSE((Region{-1, 0, 1, 1}.fits_inside(640, 480)));
+    EXPECT_FALSE((Region{0, 0, 0, 1}.fits_inside(640, 480)));
+    EXPECT_FALSE((Region{2147483647, 0, 2147483647, 1}.fits_inside(640, 480)));  // no overflow
+}
+
+}  // namespace
+}  // namespace tessera

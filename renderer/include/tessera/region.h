@@ -15,6 +15,13 @@ struct Region {
     bool contains(int px, int py) const {
         return px >= x && py >= y && px - x < width && py - y < height;
     }
+    // Whether the region is not empty and lies inside an image of width x height (in 64 bits:
+    // x + width may pass INT_MAX).
+    bool fits_inside(int image_width, int image_height) const {
+        return width > 0 && height > 0 && x >= 0 && y >= 0 &&
+               static_cast<std::int64_t>(x) + width <= image_width &&
+               static_cast<std::int64_t>(y) + height <= image_height;
+    }
     friend bool operator==(const Region&, const Region&) = default;
 };
 

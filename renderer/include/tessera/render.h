@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <vector>
 
 #include "tessera/image.h"
 #include "tessera/region.h"
@@ -47,6 +48,10 @@ struct RenderResult {
     RenderStats stats;
     bool cancelled = false;  // the cancel flag stopped it; unfinished tiles are black
 };
+
+// The tiles a render of `region` is cut into: squares of side `tile_size` (clipped at the
+// region's right and bottom edges), in rows from the top-left. A tile callback sees them.
+std::vector<Region> plan_tiles(const Region& region, int tile_size);
 
 // Renders `options.region` of the world's image (which must lie inside it). The pixels are
 // bit-identical to the same pixels of a one-piece render whatever the region, tile size or
