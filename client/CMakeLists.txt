@@ -1,8 +1,21 @@
-# `tessera`: the command-line client (local render, validate).
+# The client library: distributed tile renders over servers, batch tiles and their stitching.
+# Other C++ programs can use it; the `tessera` program is a thin layer over it.
+add_library(tessera_client STATIC
+    src/batch_tile.cpp
+    src/distributed.cpp
+    src/stitch.cpp)
+add_library(tessera::client ALIAS tessera_client)
+target_include_directories(tessera_client PUBLIC include)
+target_link_libraries(tessera_client
+    PUBLIC tessera::renderer
+    PRIVATE PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads tessera_warnings)
+
+# `tessera`: the command-line client.
 add_executable(tessera
     main.cpp
     cli_options.cpp
     interrupt.cpp
     output_file.cpp
+    progress_bar.cpp
     scene_input.cpp)
-target_link_libraries(tessera PRIVATE tessera::renderer tessera_warnings)
+target_link_libraries(tessera PRIVATE tessera::client tessera::renderer tessera_warnings)

@@ -19,18 +19,36 @@ constexpr std::string_view kProgramHelp =
     "Usage:\n"
     "  tessera render SCENE -o OUT [--format png|pfm] [--region x,y,w,h]\n"
     "                 [--threads N] [--tile N] [--stats] [--spd]\n"
+    "  tessera render SCENE -o OUT --server URL [--server URL ...]\n"
+    "                 [--tile 64] [--parallel N] [--retries 3]\n"
+    "  tessera render SCENE --tiles N --index I -o TILE [--server URL]\n"
+    "  tessera stitch SCENE -o OUT TILE...\n"
     "  tessera validate SCENE\n"
     "  tessera COMMAND --help\n"
     "  tessera --help | --version\n"
     "\n"
     "Commands:\n"
-    "  render     render SCENE to an image file\n"
+    "  render     render SCENE to an image file, here or over servers\n"
+    "  stitch     put tiles rendered with --tiles N --index I together\n"
     "  validate   check SCENE and report the first error\n"
     "\n"
     "SCENE is a JSON scene file (docs/scene-format.md), an NFF file (docs/nff.md: a name\n"
     "ending in .nff, or text starting with an NFF entity), or - for standard input.\n"
     "Exit status: 0 done, 1 the work failed (unreadable input, unwritable output, out of\n"
     "memory), 2 bad usage or an invalid scene.\n";
+
+constexpr std::string_view kStitchHelp =
+    "Usage: tessera stitch SCENE -o OUT [--format png|pfm] TILE...\n"
+    "\n"
+    "Puts the tiles of SCENE rendered apart (tessera render SCENE --tiles N --index I -o TILE)\n"
+    "together into OUT: the very bytes a one-piece render writes. Each tile's description\n"
+    "is read from TILE.json beside it; a tile missing or given twice, or one of another\n"
+    "scene, tiling, size or format, is refused (exit 2).\n"
+    "\n"
+    "Options:\n"
+    "  -o, --output OUT     the image to write; - for standard output\n"
+    "  --format png|pfm     default: pfm if OUT ends in .pfm, else png (as the tiles)\n"
+    "  -h, --help           print this help\n";
 
 constexpr std::string_view kRenderHelp =
     "Usage: tessera render SCENE -o OUT [options]\n"
@@ -51,6 +69,17 @@ constexpr std::string_view kRenderHelp =
     "  --spd                the SPD test procedure, for comparing ray counts: the image one\n"
     "                       pixel larger each way (rays through the pixel corners), depth 5,\n"
     "                       no weight cut-off, one sample\n"
+    "\n"
+    "Over servers (tessera-server; one URL may be a load balancer in front of many):\n"
+    "  --server URL         render on this server (http://host:port); repeatable\n"
+    "  --tile N             side of the tiles sent to the servers (default 64)\n"
+    "  --parallel N         requests in flight in all (default two per server)\n"
+    "  --retries N          further attempts for a tile that fails, each on another server\n"
+    "                       where there is one (default 3)\n"
+    "\n"
+    "For a batch scheduler (one task a tile):\n"
+    "  --tiles N --index I  render tile I (0-based) of N, bands of rows, to OUT; its\n"
+    "                       description goes to OUT.json for tessera stitch\n"
     "  -h, --help           print this help\n";
 
 constexpr std::string_view kValidateHelp =
@@ -63,16 +92,6 @@ constexpr std::string_view kValidateHelp =
     "\n"
     "Options:\n"
     "  -h, --help           print this help\n";
-
-// Flags that later versions take; refused by name rather than as unknown, so that a script
-// written for a later version fails clearly.
-constexpr std::string_view kLaterValueFlags[] = {"--server", "--parallel", "--retries", "--tiles",
-                                                 "--index"};
-
-template <std::size_t N>
-bool is_one_of(std::string_view s, const std::string_view (&list)[N]) {
-    return std::find(std::begin(list), std::end(list), s) != std::end(list);
-}
 
 std::string quoted(std::string_view s) {
     std::string q = "'";  // not "'" + std::string(s): GCC 12 warns falsely (-Wrestrict)
@@ -203,7 +222,7 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
     RenderArgs r;
     std::optional<ImageFormat> format;
     bool have_output = false, have_threads = false, have_tile = false, have_spd = false,
-         have_stats = false;
+         have_stats = false, have_parallel = false, have_retries = false;
     while (in.next()) {
         if (!in.is_option()) {
             if (!r.scene.empty()) {
@@ -215,9 +234,6 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
         }
         const std::string_view name = in.name();
         if (name == "-h" || name == "--help") return Command{ShowText{std::string(kRenderHelp)}};
-        if (is_one_of(name, kLaterValueFlags)) {
-            return in.error(std::string(name) + " is not available yet");
-        }
         auto once = [&](bool& seen) -> std::optional<Unexpected<UsageError>> {
             if (seen) return in.error(std::string(name) + " given twice");
             seen = true;
@@ -236,7 +252,8 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
             continue;
         }
         if (name != "-o" && name != "--output" && name != "--format" && name != "--region" &&
-            name != "--threads" && name != "--tile") {
+            name != "--threads" && name != "--tile" && name != "--server" && name != "--parallel" &&
+            name != "--retries" && name != "--tiles" && name != "--index") {
             return in.error("unknown option " + std::string(name));
         }
         auto value = in.value();
@@ -262,6 +279,27 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
             auto n = parse_int(name, text, 0, 4096);
             if (!n) return in.error(n.error());
             r.threads = *n;
+        } else if (name == "--server") {
+            if (!text.starts_with("http://")) {
+                return in.error("--server " + std::string(text) + ": must be an http:// URL");
+            }
+            r.servers.emplace_back(text);
+        } else if (name == "--parallel") {
+            if (auto e = once(have_parallel)) return *e;
+            auto n = parse_int(name, text, 1, 4096);
+            if (!n) return in.error(n.error());
+            r.parallel = *n;
+        } else if (name == "--retries") {
+            if (auto e = once(have_retries)) return *e;
+            auto n = parse_int(name, text, 0, 1000);
+            if (!n) return in.error(n.error());
+            r.retries = *n;
+        } else if (name == "--tiles" || name == "--index") {
+            auto& slot = name == "--tiles" ? r.tiles : r.index;
+            if (slot) return in.error(std::string(name) + " given twice");
+            auto n = parse_int(name, text, name == "--tiles" ? 1 : 0, 1 << 30);
+            if (!n) return in.error(n.error());
+            slot = *n;
         } else {
             if (auto e = once(have_tile)) return *e;
             auto n = parse_int(name, text, 1, 65536);
@@ -273,7 +311,65 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
     if (!have_output) return in.error("no output given (-o OUT, or -o - for standard output)");
     r.format =
         format.value_or(has_extension(r.output, ".pfm") ? ImageFormat::pfm : ImageFormat::png);
+    if (r.tiles.has_value() != r.index.has_value()) {
+        return in.error("--tiles and --index go together");
+    }
+    if (r.tiles) {
+        if (*r.index >= *r.tiles) {
+            return in.error("--index " + std::to_string(*r.index) + ": must be below --tiles " +
+                            std::to_string(*r.tiles));
+        }
+        if (r.region) return in.error("--tiles renders bands of the whole image: no --region");
+        if (r.output == "-") return in.error("--tiles writes OUT and OUT.json: no -o -");
+        if (r.servers.size() > 1) return in.error("--tiles renders one tile: at most one --server");
+    }
+    if (r.servers.empty() && (have_parallel || have_retries)) {
+        return in.error(std::string(have_parallel ? "--parallel" : "--retries") +
+                        " applies to a render over servers (--server)");
+    }
+    if (!r.servers.empty() && !have_tile) r.tile_size = 64;
     return Command{std::move(r)};
+}
+
+Expected<Command, UsageError> parse_stitch(std::span<const std::string_view> args) {
+    ArgCursor in(args, "tessera stitch");
+    StitchArgs st;
+    std::optional<ImageFormat> format;
+    bool have_output = false;
+    while (in.next()) {
+        if (!in.is_option()) {
+            if (st.scene.empty()) {
+                st.scene = std::string(in.positional());
+            } else {
+                st.tiles.emplace_back(in.positional());
+            }
+            continue;
+        }
+        const std::string_view name = in.name();
+        if (name == "-h" || name == "--help") return Command{ShowText{std::string(kStitchHelp)}};
+        if (name != "-o" && name != "--output" && name != "--format") {
+            return in.error("unknown option " + std::string(name));
+        }
+        auto value = in.value();
+        if (!value) return Unexpected{value.error()};
+        if (name == "--format") {
+            if (format) return in.error("--format given twice");
+            auto f = parse_format(*value);
+            if (!f) return in.error(f.error());
+            format = *f;
+        } else {
+            if (have_output) return in.error(std::string(name) + " given twice");
+            if (value->empty()) return in.error(std::string(name) + " needs a value");
+            have_output = true;
+            st.output = std::string(*value);
+        }
+    }
+    if (st.scene.empty()) return in.error("no scene given");
+    if (!have_output) return in.error("no output given (-o OUT, or -o - for standard output)");
+    if (st.tiles.empty()) return in.error("no tiles given");
+    st.format =
+        format.value_or(has_extension(st.output, ".pfm") ? ImageFormat::pfm : ImageFormat::png);
+    return Command{std::move(st)};
 }
 
 Expected<Command, UsageError> parse_validate(std::span<const std::string_view> args) {
@@ -312,10 +408,7 @@ Expected<Command, UsageError> parse_command_line(std::span<const std::string_vie
     if (first == "--version") return Command{ShowText{"tessera " + std::string(kVersion) + "\n"}};
     if (first == "render") return parse_render(rest);
     if (first == "validate") return parse_validate(rest);
-    if (first == "stitch") return fail("stitch is not available yet");
-    if (is_one_of(first, kLaterValueFlags)) {
-        return fail(std::string(first) + " is not available yet");
-    }
+    if (first == "stitch") return parse_stitch(rest);
     if (first.starts_with("-")) return fail("unknown option " + std::string(first));
     return fail("unknown command " + quoted(first));
 }

@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include "tessera/expected.h"
 #include "tessera/image_io.h"
@@ -26,16 +27,27 @@ struct RenderArgs {
     std::optional<Region> region;           // checked against the image once it is known
     std::string region_text;                // --region as given, for that check's message
     int threads = 0;                        // 0: one per hardware thread
-    int tile_size = 32;
+    int tile_size = 32;                     // 64 over servers unless --tile is given
     bool stats = false;
     bool spd = false;  // render under the SPD test procedure (spd_procedure)
+    std::vector<std::string> servers;  // --server URL, repeatable: render over them
+    int parallel = 0;                  // requests in flight in all; 0: two per server
+    int retries = 3;
+    std::optional<int> tiles, index;  // --tiles N --index I: tile I of N alone, for batches
+};
+
+struct StitchArgs {
+    std::string scene;
+    std::string output;
+    ImageFormat format = ImageFormat::png;  // from the output's extension or --format
+    std::vector<std::string> tiles;
 };
 
 struct ValidateArgs {
     std::string scene;  // a path, or "-" for standard input
 };
 
-using Command = std::variant<ShowText, RenderArgs, ValidateArgs>;
+using Command = std::variant<ShowText, RenderArgs, ValidateArgs, StitchArgs>;
 
 struct UsageError {
     std::string message;     // the whole line, program and subcommand first

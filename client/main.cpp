@@ -14,7 +14,12 @@
 #include "failure.h"
 #include "interrupt.h"
 #include "output_file.h"
+#include "progress_bar.h"
 #include "scene_input.h"
+#include "tessera/client/batch_tile.h"
+#include "tessera/client/distributed.h"
+#include "tessera/client/stitch.h"
+#include "tessera/nff.h"
 #include "tessera/image_io.h"
 #include "tessera/nff.h"
 #include "tessera/render.h"
@@ -48,53 +53,136 @@ void print_stats(const RenderStats& s, const WorldInfo& info, double encode_ms,
                  encode_ms, s.threads, image.width(), image.height());
 }
 
+// Writes `bytes` atomically, dying of a signal that arrived first (the temporary removed).
+void commit_unless_interrupted(OutputFile& output, const std::vector<std::uint8_t>& bytes) {
+    if (InterruptGuard::signal() != 0) {
+        output.discard();
+        die_of_signal(InterruptGuard::signal());
+    }
+    output.commit(bytes);
+}
+
+void print_distributed_stats(const DistributedResult& r, int width, int height) {
+    std::fprintf(stderr,
+                 "{\"ms\":%.3f,\"samples\":%llu,\"rays\":%llu,\"rays_per_second\":%.0f,"
+                 "\"tiles\":%d,\"retries\":%d,\"trace_s\":%.3f,\"encode_s\":%.3f,"
+                 "\"transfer_s\":%.3f,\"stitch_s\":%.3f,\"width\":%d,\"height\":%d}\n",
+                 1000 * r.wall_s, static_cast<unsigned long long>(r.samples),
+                 static_cast<unsigned long long>(r.rays),
+                 r.wall_s > 0 ? static_cast<double>(r.rays) / r.wall_s : 0.0, r.tiles, r.retries,
+                 r.trace_s, r.encode_s, r.transfer_s, r.stitch_s, width, height);
+}
+
+// The image (or tile) rendered over servers.
+std::vector<std::uint8_t> render_over_servers(const RenderArgs& args, const SceneInput& in,
+                                              const std::optional<Region>& region) {
+    DistributedOptions o;
+    o.servers = args.servers;
+    o.tile_size = args.tile_size;
+    o.parallel = args.parallel;
+    o.retries = args.retries;
+    o.format = args.format;
+    o.region = region;
+    o.cancel = InterruptGuard::cancel_flag();
+    ProgressBar bar;
+    o.on_progress = [&bar](const DistributedProgress& p) {
+        bar.update(p.tiles_done, p.tiles_total, p.rays, p.seconds);
+    };
+    auto result = render_distributed(in.text, in.scene, o);
+    if (!result) {
+        if (InterruptGuard::signal() != 0) die_of_signal(InterruptGuard::signal());
+        const DistributedError& e = result.error();
+        throw Failure{e.invalid_scene ? kExitUsage : kExitFailed,
+                      "tessera render: " + e.message};
+    }
+    // Retries are reported, not hidden: the image is complete, but servers failed.
+    for (const std::string& line : result->retry_log) {
+        std::fprintf(stderr, "tessera render: %s\n", line.c_str());
+    }
+    if (args.stats) {
+        const Region r = region.value_or(Region{0, 0, in.scene.image.width, in.scene.image.height});
+        print_distributed_stats(*result, r.width, r.height);
+    }
+    return std::move(result->image);
+}
+
+// The image (or tile) rendered here.
+std::vector<std::uint8_t> render_here(const RenderArgs& args, const SceneInput& in,
+                                      const std::optional<Region>& region) {
+    const World world = build_world(in.scene, args.scene);
+    RenderOptions options;
+    options.region = region;
+    options.threads = args.threads;
+    options.tile_size = args.tile_size;
+    options.cancel = InterruptGuard::cancel_flag();
+    const RenderResult result = render(world, options);
+    if (InterruptGuard::signal() != 0) return {};
+    const auto encode_start = std::chrono::steady_clock::now();
+    std::vector<std::uint8_t> bytes = encode(result.image, args.format, in.scene.render.transfer);
+    if (args.stats) print_stats(result.stats, world.info(), ms_since(encode_start), result.image);
+    return bytes;
+}
+
 int run_render(const RenderArgs& args) {
-    Scene scene = load_scene(args.scene);
-    // Before the region check: the procedure makes the image a pixel larger each way.
-    if (args.spd) scene = spd_procedure(std::move(scene));
-    if (auto outside = check_region_fits(args, scene.image.width, scene.image.height)) {
+    SceneInput in = load_scene(args.scene);
+    if (args.spd) {
+        if (!args.servers.empty()) {
+            throw Failure{kExitUsage, "tessera render: --spd renders on this machine (no --server)"};
+        }
+        // Before the region check: the procedure makes the image a pixel larger each way.
+        in.scene = spd_procedure(std::move(in.scene));
+    }
+    const int width = in.scene.image.width, height = in.scene.image.height;
+    if (auto outside = check_region_fits(args, width, height)) {
         throw Failure{kExitUsage, "tessera render: " + *outside};
+    }
+    if (args.tiles && *args.tiles > height) {
+        throw Failure{kExitUsage, "tessera render: --tiles " + std::to_string(*args.tiles) +
+                                      ": more tiles than the image's " + std::to_string(height) +
+                                      " rows"};
     }
     if (args.output == "-" && ::isatty(STDOUT_FILENO)) {
         throw Failure{kExitUsage,
                       "tessera render: not writing an image to a terminal; redirect standard "
                       "output or give -o FILE"};
     }
-    // From before the temporary file exists until the commit, a signal only sets the flag,
-    // so that the temporary is always removed.
+    // From before the temporary files exist until the commit, a signal only sets the flag,
+    // so that the temporaries are always removed.
     const InterruptGuard guard;
     OutputFile output(args.output);  // before the work: an unwritable path fails at once
-    auto stop_if_interrupted = [&output] {
-        if (InterruptGuard::signal() == 0) return;
-        output.discard();
-        die_of_signal(InterruptGuard::signal());
-    };
-    const World world = build_world(scene, args.scene);
-    stop_if_interrupted();
-
-    RenderOptions options;
-    options.region = args.region;
-    options.threads = args.threads;
-    options.tile_size = args.tile_size;
-    options.cancel = InterruptGuard::cancel_flag();
-    const RenderResult result = render(world, options);
-    stop_if_interrupted();
-
-    const auto encode_start = std::chrono::steady_clock::now();
-    const std::vector<std::uint8_t> bytes =
-        encode(result.image, args.format, scene.render.transfer);
-    const double encode_ms = ms_since(encode_start);
-    stop_if_interrupted();
-    output.commit(bytes);
-
-    if (args.stats) {
-        print_stats(result.stats, world.info(), encode_ms, result.image);
+    std::optional<OutputFile> sidecar;
+    std::optional<Region> region = args.region;
+    if (args.tiles) {
+        sidecar.emplace(sidecar_path(args.output));
+        region = batch_tile(width, height, *args.tiles, *args.index);
+    }
+    std::vector<std::uint8_t> bytes = args.servers.empty() ? render_here(args, in, region)
+                                                           : render_over_servers(args, in, region);
+    commit_unless_interrupted(output, bytes);
+    if (sidecar) {
+        const TileIdentity id{scene_hash(in.text), *args.tiles, *args.index, width, height,
+                              *region, args.format};
+        const std::string json = to_json(id);
+        commit_unless_interrupted(*sidecar, std::vector<std::uint8_t>(json.begin(), json.end()));
     }
     return 0;
 }
 
+int run_stitch(const StitchArgs& args) {
+    const SceneInput in = load_scene(args.scene);
+    if (args.output == "-" && ::isatty(STDOUT_FILENO)) {
+        throw Failure{kExitUsage, "tessera stitch: not writing an image to a terminal"};
+    }
+    const InterruptGuard guard;
+    OutputFile output(args.output);
+    auto bytes = stitch(in.text, in.scene, args.tiles, args.format);
+    if (!bytes) throw Failure{kExitUsage, "tessera stitch: " + bytes.error()};
+    commit_unless_interrupted(output, *bytes);
+    return 0;
+}
+
 int run_validate(const ValidateArgs& args) {
-    const Scene scene = load_scene(args.scene);
+    const Scene scene = load_scene(args.scene).scene;
     std::printf("%s: ok (%dx%d, %zu objects, %zu lights)\n", display_name(args.scene).c_str(),
                 scene.image.width, scene.image.height, scene.objects.size(), scene.lights.size());
     return 0;
@@ -107,6 +195,7 @@ int run(const Command& command) {
     }
     if (const auto* render_args = std::get_if<RenderArgs>(&command))
         return run_render(*render_args);
+    if (const auto* stitch_args = std::get_if<StitchArgs>(&command)) return run_stitch(*stitch_args);
     return run_validate(std::get<ValidateArgs>(command));
 }
 

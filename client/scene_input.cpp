@@ -70,12 +70,12 @@ std::string describe(const std::string& name, const SceneError& e) {
     return name + ": " + e.message;
 }
 
-Scene load_scene(const std::string& path) {
-    const std::string text = read_scene_text(path);
+SceneInput load_scene(const std::string& path) {
+    std::string text = read_scene_text(path);
     // JSON or NFF, by the file's extension or else by its first word.
     auto parsed = parse_scene_text(text, path);
     if (!parsed) throw Failure{kExitUsage, describe(display_name(path), parsed.error())};
-    return std::move(parsed).value();
+    return {std::move(text), std::move(parsed).value()};
 }
 
 // World refuses only scenes that parse_scene would have refused; reported the same way.

@@ -19,9 +19,15 @@ std::string display_name(const std::string& path);
 // anything wrong in an NFF file.
 std::string describe(const std::string& name, const SceneError& e);
 
+// A scene as read: its text (what servers are sent) and the scene parsed from it.
+struct SceneInput {
+    std::string text;
+    Scene scene;
+};
+
 // Reads and parses the scene at `path` ("-": standard input): NFF when the path ends in .nff
 // or the text starts with an NFF entity, else JSON. Throws Failure.
-Scene load_scene(const std::string& path);
+SceneInput load_scene(const std::string& path);
 
 // Builds the world; throws Failure, described as load_scene() does.
 World build_world(const Scene& scene, const std::string& path);

@@ -1,8 +1,4 @@
 # tessera-server: the HTTP API v1 over the renderer library (docs/http-api.md).
-# Debian's cpp-httplib is a compiled library; its pkg-config flags (OpenSSL, zlib, brotli
-# support) change its types' layout, so every user of it must compile with them. GLOBAL: the
-# tests and the bench link it through tessera_server.
-pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 # Everything but main(), so that tests and the bench run the same server in-process.
 add_library(tessera_server STATIC

@@ -366,10 +366,12 @@ Expected<std::string, ApiError> read_body(const Request& req, const ContentReade
     return body;
 }
 
-void set_stats_headers(Response& res, const RenderStats& stats) {
+void set_stats_headers(Response& res, const RenderStats& stats, double encode_ms) {
     char ms[32];
     std::snprintf(ms, sizeof ms, "%.3f", stats.ms);
     res.set_header("X-Render-Ms", ms);
+    std::snprintf(ms, sizeof ms, "%.3f", encode_ms);
+    res.set_header("X-Encode-Ms", ms);
     res.set_header("X-Rays", std::to_string(stats.rays()));
     res.set_header("X-Samples", std::to_string(stats.samples));
 }
@@ -378,7 +380,7 @@ void set_stats_headers(Response& res, const RenderStats& stats) {
 void write_image(Response& res, const JobImage& image) {
     res.status = 200;
     res.set_header("Cache-Control", "no-store");
-    if (image.status.stats) set_stats_headers(res, *image.status.stats);
+    if (image.status.stats) set_stats_headers(res, *image.status.stats, image.status.encode_ms);
     const auto bytes = image.bytes;
     res.set_content_provider(bytes->size(), std::string(image_media_type(image.status.format)),
                              [bytes](std::size_t offset, std::size_t length, DataSink& sink) {

@@ -65,6 +65,7 @@ JobStatus Job::status_locked() const {
             .count();
     s.error = error_;
     s.stats = stats_;
+    s.encode_ms = encode_ms_;
     s.region = request_.region;
     s.format = request_.query.format;
     return s;
@@ -220,7 +221,14 @@ void Job::run(int threads, int timeout_s, Watchdog& watchdog,
             stats_ = result.stats;
         }
         cancelled = result.cancelled;
-        if (!cancelled) bytes = encode(result.image, request_.query.format, transfer_);
+        if (!cancelled) {
+            const auto encode_start = std::chrono::steady_clock::now();
+            bytes = encode(result.image, request_.query.format, transfer_);
+            const std::lock_guard lock(mutex_);
+            encode_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                                   encode_start)
+                             .count();
+        }
     } catch (const SceneException& e) {
         failure = scene_refused(e.error());
     } catch (const std::bad_alloc&) {

@@ -52,6 +52,7 @@ struct JobStatus {
     double elapsed_ms = 0;             // since it was accepted; frozen once it ends
     std::optional<ApiError> error;     // why it failed, or why it was cancelled if not asked to
     std::optional<RenderStats> stats;  // once tracing has ended (partial when stopped)
+    double encode_ms = 0;              // encoding the final image, once done
     Region region;                     // the pixels it renders (its image's size)
     ImageFormat format = ImageFormat::png;
 };
@@ -127,6 +128,7 @@ class Job : public std::enable_shared_from_this<Job> {
     std::shared_ptr<const std::vector<std::uint8_t>> bytes_;  // the encoded image once ended
     std::optional<ApiError> error_;
     std::optional<RenderStats> stats_;
+    double encode_ms_ = 0;
     std::optional<std::chrono::steady_clock::time_point> ended_;
     RenderPool::Withdraw withdraw_;
 };

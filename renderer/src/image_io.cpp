@@ -63,6 +63,11 @@ unsigned char* zlib_compress(const unsigned char* data, int data_len, int* out_l
 #pragma GCC diagnostic ignored "-Wshadow"
 #endif
 #include <stb/stb_image_write.h>
+// The PNG reader, for tiles rendered apart and stitched (PNG only, file-local functions).
+#define STBI_ONLY_PNG
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb/stb_image.h>
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop
 #endif
@@ -159,20 +164,50 @@ constexpr long long kMaxPfmPixels = 1LL << 28;
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_png(const Image& image, Transfer transfer) {
-    const int width = image.width();
-    const int height = image.height();
-    if (width == 0 || height == 0) throw std::invalid_argument("encode_png: empty image");
+std::vector<std::uint8_t> encode_png(const Rgb8Image& image) {
+    const int width = image.width;
+    const int height = image.height;
+    if (width <= 0 || height <= 0) throw std::invalid_argument("encode_png: empty image");
     // stb indexes its filter buffer with int: (3 * width + 1) * height must fit.
     if ((3LL * width + 1) * height > INT_MAX) {
         throw std::length_error("encode_png: image too large for PNG encoding");
     }
-    const std::vector<std::uint8_t> rgb = to_8bit(image, transfer);
+    if (image.rgb.size() != static_cast<std::size_t>(width) * height * 3) {
+        throw std::invalid_argument("encode_png: pixel count does not match the size");
+    }
     std::vector<std::uint8_t> png;
-    if (stbi_write_png_to_func(append_bytes, &png, width, height, 3, rgb.data(), width * 3) == 0) {
+    if (stbi_write_png_to_func(append_bytes, &png, width, height, 3, image.rgb.data(),
+                               width * 3) == 0) {
         throw std::bad_alloc();  // stb fails only when an allocation fails
     }
     return png;
+}
+
+std::vector<std::uint8_t> encode_png(const Image& image, Transfer transfer) {
+    if (image.width() == 0 || image.height() == 0) {
+        throw std::invalid_argument("encode_png: empty image");
+    }
+    return encode_png(Rgb8Image{image.width(), image.height(), to_8bit(image, transfer)});
+}
+
+Expected<Rgb8Image, std::string> decode_png(std::string_view bytes) {
+    if (bytes.size() > static_cast<std::size_t>(INT_MAX)) return Unexpected{std::string("PNG: too large")};
+    int width = 0, height = 0, channels = 0;
+    const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
+    if (!stbi_info_from_memory(data, static_cast<int>(bytes.size()), &width, &height, &channels)) {
+        return Unexpected{std::string("PNG: ") + stbi_failure_reason()};
+    }
+    // Refuse absurd sizes before stb allocates them.
+    if (static_cast<std::int64_t>(width) * height > (std::int64_t{1} << 28)) {
+        return Unexpected{std::string("PNG: image too large")};
+    }
+    stbi_uc* pixels = stbi_load_from_memory(data, static_cast<int>(bytes.size()), &width, &height,
+                                            &channels, 3);
+    if (pixels == nullptr) return Unexpected{std::string("PNG: ") + stbi_failure_reason()};
+    Rgb8Image image{width, height,
+                    std::vector<std::uint8_t>(pixels, pixels + static_cast<std::size_t>(width) * height * 3)};
+    stbi_image_free(pixels);
+    return image;
 }
 
 std::vector<std::uint8_t> encode_pfm(const Image& image) {

@@ -250,14 +250,37 @@ run 2 validate
 run 2 validate "$MINIMAL" --stats
 [[ ! -e "$T/x.png" ]] || fail "a refused command wrote x.png"
 
-check "features of later versions are refused by name, exit 2"
-run 2 render "$MINIMAL" -o "$T/x.png" --server http://localhost:8080
-stderr_has "--server is not available yet"
-run 2 render "$MINIMAL" -o "$T/x.png" --tiles 4 --index 0
-stderr_has "--tiles is not available yet"
-run 2 stitch "$MINIMAL" -o "$T/x.png" a.png
-stderr_has "stitch is not available yet"
-[[ ! -e "$T/x.png" ]] || fail "a refused command wrote x.png"
+check "batch tiles: --tiles N --index I, then stitch, give the one-piece render's bytes"
+WHITTED="$SCENES/whitted.json"
+run 0 render "$WHITTED" -o "$T/whole.png"
+for i in 0 1 2; do run 0 render "$WHITTED" --tiles 3 --index "$i" -o "$T/tile$i.png"; done
+[[ -f "$T/tile1.png.json" ]] || fail "no description tile1.png.json beside tile1.png"
+run 0 stitch "$WHITTED" -o "$T/stitched.png" "$T/tile2.png" "$T/tile0.png" "$T/tile1.png"
+cmp -s "$T/whole.png" "$T/stitched.png" || fail "stitched image differs from the whole render"
+
+check "stitch refuses a missing, a duplicated and a foreign tile"
+run 2 stitch "$WHITTED" -o "$T/x.png" "$T/tile0.png" "$T/tile1.png"
+stderr_has "tile 2 of 3 is missing"
+run 2 stitch "$WHITTED" -o "$T/x.png" "$T/tile0.png" "$T/tile1.png" "$T/tile1.png" "$T/tile2.png"
+stderr_has "is given twice"
+run 2 stitch "$SCENES/glass.json" -o "$T/x.png" "$T/tile0.png" "$T/tile1.png" "$T/tile2.png"
+stderr_has "a tile of another scene"
+[[ ! -e "$T/x.png" ]] || fail "a refused stitch wrote x.png"
+
+check "bad tile and server flags are refused, exit 2"
+run 2 render "$MINIMAL" -o "$T/x.png" --tiles 4
+stderr_has "--tiles and --index go together"
+run 2 render "$MINIMAL" -o "$T/x.png" --tiles 4 --index 4
+stderr_has "--index 4: must be below --tiles 4"
+run 2 render "$MINIMAL" -o "$T/x.png" --server localhost:8080
+stderr_has "must be an http:// URL"
+run 2 render "$MINIMAL" -o "$T/x.png" --parallel 4
+stderr_has "--parallel applies to a render over servers"
+
+check "an unreachable server is a failed render (exit 1), named, with no file left"
+run 1 render "$MINIMAL" -o "$T/x.png" --server http://127.0.0.1:9 --retries 0
+stderr_has "http://127.0.0.1:9: cannot connect"
+[[ ! -e "$T/x.png" ]] || fail "a failed render wrote x.png"
 
 BALLS="$SCENES/spd/balls.nff"
 TEAPOT="$SCENES/spd/teapot.nff"

@@ -18,6 +18,21 @@ enum class ImageFormat { png, pfm };
 // PNG bytes of the image through the transfer curve.
 std::vector<std::uint8_t> encode_png(const Image& image, Transfer transfer);
 
+// 8-bit RGB pixels, row-major, top row first (what to_8bit() gives).
+struct Rgb8Image {
+    int width = 0;
+    int height = 0;
+    std::vector<std::uint8_t> rgb;
+};
+
+// PNG bytes of 8-bit pixels: encode_png(image, t) is encode_png(Rgb8Image of to_8bit(image, t)),
+// byte for byte, so tiles encoded apart can be stitched into the very file a whole render
+// gives.
+std::vector<std::uint8_t> encode_png(const Rgb8Image& image);
+
+// Reads an 8-bit RGB PNG back (stb_image); the error says why not.
+Expected<Rgb8Image, std::string> decode_png(std::string_view bytes);
+
 // Portable Float Map bytes ("PF", little-endian, bottom row first, as the format has it).
 std::vector<std::uint8_t> encode_pfm(const Image& image);
 
