@@ -46,3 +46,10 @@ add_test(NAME cli COMMAND ${CMAKE_COMMAND} -E env TESSERA=$<TARGET_FILE:tessera>
 
 # The server's tests (tests/server/CMakeLists.txt).
 add_subdirectory(server)
+
+# The client library: distributed renders against in-process servers, batch tiles, stitch.
+add_executable(client_tests
+    client/distributed_test.cpp
+    client/stitch_test.cpp)
+target_link_libraries(client_tests PRIVATE tessera::client tessera::server GTest::gtest_main
+                      tessera_warnings)
