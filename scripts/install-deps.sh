@@ -7,7 +7,12 @@ packages=(
     nlohmann-json3-dev libboost-dev libstb-dev libdeflate-dev libgtest-dev
     libcpp-httplib-dev
     povray libembree-dev  # the peers of bench/ (the renderer itself needs neither)
+    chromium              # the browser of the web page's tests (tests/e2e), driven headless
 )
+# The web page's tests run under Node with npm (playwright-core from the npm registry, no
+# browser download): Debian's nodejs and npm, only where no node is installed at all (a newer
+# one from elsewhere is kept).
+command -v node >/dev/null 2>&1 || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -17,6 +17,7 @@
 #include "jobs.h"
 #include "metrics.h"
 #include "request_checks.h"
+#include "web_assets.h"
 
 namespace tessera::server {
 
@@ -56,21 +57,36 @@ struct Route {
     bool renders = false;
 };
 
-constexpr Route kRoot{"/", "GET, HEAD"};
 constexpr Route kHealthz{"/healthz", "GET, HEAD"};
 constexpr Route kReadyz{"/readyz", "GET, HEAD"};
 constexpr Route kMetrics{"/metrics", "GET, HEAD"};
 constexpr Route kExamples{"/v1/examples", "GET, HEAD"};
+constexpr Route kSpeedAccuracy{"/v1/charts/speed-accuracy", "GET, HEAD"};
 constexpr Route kRender{"/v1/render", "POST", true};
 constexpr Route kJobs{"/v1/jobs", "POST", true};
 constexpr Route kJob{"/v1/jobs/{id}", "GET, HEAD, DELETE"};
 constexpr Route kJobImage{"/v1/jobs/{id}/image", "GET, HEAD"};
 constexpr Route kJobEvents{"/v1/jobs/{id}/events", "GET"};
 
+// The files of the web page ("/", "/app.js", ...): one route each, named by its path.
+const std::vector<Route>& web_routes() {
+    static const std::vector<Route> routes = [] {
+        std::vector<Route> all;
+        for (const WebAsset& asset : web_assets())
+            all.push_back({asset.path, "GET, HEAD"});
+        return all;
+    }();
+    return routes;
+}
+
 // The route a path belongs to, whatever the method; nothing for an unknown path.
 const Route* match_route(std::string_view path) {
-    for (const Route* r : {&kRoot, &kHealthz, &kReadyz, &kMetrics, &kExamples, &kRender, &kJobs}) {
+    for (const Route* r :
+         {&kHealthz, &kReadyz, &kMetrics, &kExamples, &kSpeedAccuracy, &kRender, &kJobs}) {
         if (path == r->pattern) return r;
+    }
+    for (const Route& r : web_routes()) {
+        if (path == r.pattern) return &r;
     }
     constexpr std::string_view jobs = "/v1/jobs/";
     if (!path.starts_with(jobs)) return nullptr;
@@ -122,25 +138,36 @@ ConnectionProbe probe_for(const Request& req) {
 // How long a connection whose request body was left unread is drained before it is closed.
 constexpr std::chrono::milliseconds kLinger{1000};
 
-const std::string_view kPlaceholderPage =
-    "<!doctype html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\">"
-    "<title>Tessera</title></head>\n<body>\n<h1>Tessera render service</h1>\n"
-    "<p>The web page (scene editor, live tiles) comes with a later version. Meanwhile the\n"
-    "HTTP API answers here:</p>\n<ul>\n"
-    "<li><code>POST /v1/render</code>: a scene in, the image out</li>\n"
-    "<li><code>POST /v1/jobs</code>: a render with progress, events and cancel</li>\n"
-    "<li><a href=\"/v1/examples\"><code>GET /v1/examples</code></a>: the example scenes</li>\n"
-    "<li><a href=\"/healthz\">/healthz</a>, <a href=\"/readyz\">/readyz</a>, "
-    "<a href=\"/metrics\">/metrics</a></li>\n</ul>\n"
-    "<pre>curl --data-binary @scenes/whitted.json http://HOST/v1/render -o whitted.png</pre>\n"
-    "</body>\n</html>\n";
+// The page's policy: its own scripts, styles and requests only; images also from the blob:
+// URLs the page makes of rendered PNGs. No inline script or style, no plug-ins, no framing.
+constexpr std::string_view kPagePolicy =
+    "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; "
+    "connect-src 'self'; object-src 'none'; base-uri 'none'; form-action 'none'; "
+    "frame-ancestors 'none'";
+
+// cpp-httplib takes routes as regular expressions; a file's path is matched literally.
+std::string literal_pattern(std::string_view path) {
+    std::string pattern;
+    for (const char c : path) {
+        if (std::string_view(".+*?()[]{}|^$\\").find(c) != std::string_view::npos) pattern += '\\';
+        pattern += c;
+    }
+    return pattern;
+}
+
+// If-None-Match names this ETag (or is "*"): the browser's copy is current.
+bool etag_matches(const Request& req, std::string_view etag) {
+    const std::string wanted = req.get_header_value("If-None-Match");
+    return wanted == "*" || wanted.find(etag) != std::string::npos;
+}
 
 }  // namespace
 
 struct HttpApi::Impl {
-    Impl(ServerOptions o, Examples e, AccessLog::Sink sink)
+    Impl(ServerOptions o, Examples e, Charts c, AccessLog::Sink sink)
         : options(std::move(o)),
           examples(std::move(e)),
+          charts(std::move(c)),
           log(std::move(sink)),
           jobs(JobSettings{options.max_concurrent, options.max_queue, options.threads,
                            options.render_timeout_s, options.max_jobs, options.job_ttl_s},
@@ -165,6 +192,8 @@ struct HttpApi::Impl {
     void job_events(const Request& req, Response& res);
     void cancel_job(const Request& req, Response& res);
     void readyz(Response& res) const;
+    void web_file(const Request& req, Response& res, const WebAsset& asset) const;
+    void speed_accuracy(Response& res) const;
     void metrics_text(Response& res);
 
     Expected<RenderRequest, ApiError> read_render_request(const Request& req,
@@ -173,6 +202,7 @@ struct HttpApi::Impl {
 
     const ServerOptions options;
     const Examples examples;
+    const Charts charts;
     AccessLog log;
     Metrics metrics;
     JobManager jobs;
@@ -291,9 +321,11 @@ std::optional<ApiError> HttpApi::Impl::precheck(const Request& req) const {
 }
 
 void HttpApi::Impl::add_routes() {
-    http.Get("/", [](const Request&, Response& res) {
-        res.set_content(std::string(kPlaceholderPage), "text/html; charset=utf-8");
-    });
+    // The web page: its files are in the binary (web_assets.h).
+    for (const WebAsset& asset : web_assets()) {
+        http.Get(literal_pattern(asset.path),
+                 [this, &asset](const Request& req, Response& res) { web_file(req, res, asset); });
+    }
     http.Get("/healthz", [](const Request&, Response& res) {
         res.set_content("{\"status\":\"ok\"}\n", "application/json");
     });
@@ -302,6 +334,8 @@ void HttpApi::Impl::add_routes() {
     http.Get("/v1/examples", [this](const Request&, Response& res) {
         res.set_content(examples.json, "application/json");
     });
+    http.Get("/v1/charts/speed-accuracy",
+             [this](const Request&, Response& res) { speed_accuracy(res); });
     // Bodies are read through a ContentReader: this version would otherwise read any body,
     // whatever its size, before the handler runs, and parse a form-encoded one (curl -d's
     // default type) into query parameters.
@@ -512,6 +546,28 @@ void HttpApi::Impl::readyz(Response& res) const {
     res.set_content("{\"status\":\"ready\"}\n", "application/json");
 }
 
+void HttpApi::Impl::web_file(const Request& req, Response& res, const WebAsset& asset) const {
+    // Revalidated on every load (the ETag makes that a 304), so a new server's page is never
+    // mixed with an old script from the cache.
+    res.set_header("Cache-Control", "no-cache");
+    res.set_header("ETag", std::string(asset.etag));
+    if (asset.content_type.starts_with("text/html")) {
+        res.set_header("Content-Security-Policy", std::string(kPagePolicy));
+        res.set_header("Referrer-Policy", "no-referrer");
+    }
+    if (etag_matches(req, asset.etag)) {
+        res.status = 304;
+        return;
+    }
+    res.set_content(asset.body.data(), asset.body.size(), std::string(asset.content_type));
+}
+
+void HttpApi::Impl::speed_accuracy(Response& res) const {
+    if (charts.speed_accuracy.empty()) return write_error(res, not_found(charts.missing));
+    res.set_header("Cache-Control", "no-cache");
+    res.set_content(charts.speed_accuracy, "application/json");
+}
+
 void HttpApi::Impl::metrics_text(Response& res) {
     const Gauges gauges{jobs.queued(), jobs.running(), streams.load(), jobs.kept()};
     res.set_header("Cache-Control", "no-store");
@@ -520,8 +576,9 @@ void HttpApi::Impl::metrics_text(Response& res) {
 
 // ---- HttpApi ----
 
-HttpApi::HttpApi(ServerOptions options, Examples examples, AccessLog::Sink log_sink)
-    : impl_(std::make_unique<Impl>(std::move(options), std::move(examples), std::move(log_sink))) {}
+HttpApi::HttpApi(ServerOptions options, Examples examples, AccessLog::Sink log_sink, Charts charts)
+    : impl_(std::make_unique<Impl>(std::move(options), std::move(examples), std::move(charts),
+                                   std::move(log_sink))) {}
 
 HttpApi::~HttpApi() {
     impl_->jobs.stop_accepting();

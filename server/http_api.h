@@ -1,7 +1,8 @@
 // The HTTP API v1 (docs/http-api.md) on cpp-httplib: the route table, one thin handler per
-// route (parse the request, call the library or the job manager, write the answer), and what
-// every request passes through once (route and size checks before the body is read, the one
-// error body, the access log, the metrics). Owns the listener thread.
+// route (parse the request, call the library or the job manager, write the answer), the web
+// page's files (embedded in the binary: web_assets.h), and what every request passes through
+// once (route and size checks before the body is read, the one error body, the access log,
+// the metrics). Owns the listener thread.
 #pragma once
 
 #include <chrono>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "access_log.h"
+#include "charts.h"
 #include "examples.h"
 #include "options.h"
 #include "tessera/expected.h"
@@ -17,7 +19,8 @@ namespace tessera::server {
 
 class HttpApi {
   public:
-    HttpApi(ServerOptions options, Examples examples, AccessLog::Sink log_sink = {});
+    HttpApi(ServerOptions options, Examples examples, AccessLog::Sink log_sink = {},
+            Charts charts = {});
     ~HttpApi();  // stops at once: renders are cancelled, the listener joined
     HttpApi(const HttpApi&) = delete;
     HttpApi& operator=(const HttpApi&) = delete;

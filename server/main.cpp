@@ -9,13 +9,14 @@
 #include <thread>
 #include <vector>
 
+#include "charts.h"
 #include "examples.h"
 #include "http_api.h"
 #include "options.h"
 
 namespace {
 
-constexpr int kExitFailed = 1;  // could not start: port taken, examples unreadable
+constexpr int kExitFailed = 1;  // could not start: port taken, examples or charts unreadable
 constexpr int kExitUsage = 2;
 
 // Blocks SIGINT and SIGTERM in this thread and in every thread started after it, so that they
@@ -63,8 +64,25 @@ int main(int argc, char** argv) {
     for (const std::string& skipped : examples.skipped)
         std::fprintf(stderr, "tessera-server: example skipped: %s\n", skipped.c_str());
 
+    // Charts: the same rule; a missing speed-accuracy.json only makes its route answer 404.
+    Charts charts;
+    const bool charts_named = !options.charts_dir.empty();
+    const std::string charts_dir = charts_named ? options.charts_dir : default_charts_dir();
+    if (charts_dir.empty()) {
+        charts.missing = "no benchmark data yet: no docs/charts/ directory was found";
+    } else {
+        auto loaded = load_charts(charts_dir);
+        if (!loaded && charts_named) {
+            std::fprintf(stderr, "tessera-server: --charts-dir %s\n", loaded.error().c_str());
+            return kExitFailed;
+        }
+        if (loaded) charts = std::move(loaded).value();
+        if (charts.speed_accuracy.empty())
+            std::fprintf(stderr, "tessera-server: %s\n", charts.missing.c_str());
+    }
+
     const sigset_t stop_signals = block_stop_signals();
-    HttpApi api(options, std::move(examples));
+    HttpApi api(options, std::move(examples), {}, std::move(charts));
     const auto port = api.start();
     if (!port) {
         std::fprintf(stderr, "tessera-server: %s\n", port.error().c_str());

@@ -77,6 +77,10 @@ const std::vector<Flag>& flags() {
         {"--examples-dir", "DIR",
          "the scenes served by /v1/examples (default: the repository's scenes/)", 0, -1, nullptr,
          [](ServerOptions& o, std::string v) { o.examples_dir = std::move(v); }},
+        {"--charts-dir", "DIR",
+         "the speed-accuracy.json served by /v1/charts/speed-accuracy (default: the "
+         "repository's docs/charts/)",
+         0, -1, nullptr, [](ServerOptions& o, std::string v) { o.charts_dir = std::move(v); }},
     };
     return table;
 }
@@ -110,7 +114,7 @@ std::string help_text() {
         "standard error. SIGTERM or SIGINT drains: new work gets 503, renders in flight\n"
         "finish (up to --drain-timeout-s), then it exits 0.\n"
         "Exit status: 0 after a drain (also --help, --version), 1 when it cannot start (the\n"
-        "port is taken, the examples cannot be read), 2 on bad usage.\n";
+        "port is taken, the examples or charts cannot be read), 2 on bad usage.\n";
     return text;
 }
 

@@ -38,6 +38,7 @@ struct ServerOptions {
     int max_jobs = 100;        // finished jobs kept for GET; the oldest is forgotten first
     int job_ttl_s = 600;       // a finished job is forgotten this long after it finished
     std::string examples_dir;  // empty: the default places (examples.h)
+    std::string charts_dir;    // empty: the default places (charts.h)
 };
 
 // `--help` or `--version`: the text to print on standard output, then exit 0.

@@ -47,9 +47,19 @@ add_test(NAME cli COMMAND ${CMAKE_COMMAND} -E env TESSERA=$<TARGET_FILE:tessera>
 # The server's tests (tests/server/CMakeLists.txt).
 add_subdirectory(server)
 
+# The web page in a real browser (Debian's chromium driven by playwright-core from npm):
+# tests/e2e/run.sh starts the server built here on a free port; screenshots of each state go
+# to e2e-screenshots/ in the build folder.
+add_test(NAME e2e_browser
+         COMMAND ${CMAKE_COMMAND} -E env TESSERA_SERVER=$<TARGET_FILE:tessera-server>
+                 TESSERA_E2E_OUT=${CMAKE_BINARY_DIR}/e2e-screenshots
+                 bash ${PROJECT_SOURCE_DIR}/tests/e2e/run.sh)
+set_tests_properties(e2e_browser PROPERTIES TIMEOUT 300)
+
 # The client library: distributed renders against in-process servers, batch tiles, stitch.
 add_executable(client_tests
     client/distributed_test.cpp
     client/stitch_test.cpp)
 target_link_libraries(client_tests PRIVATE tessera::client tessera::server GTest::gtest_main
                       tessera_warnings)
+gtest_discover_tests(client_tests DISCOVERY_TIMEOUT 60)

@@ -12,6 +12,8 @@ add_executable(server_tests
     test_server.cpp)
 target_link_libraries(server_tests PRIVATE tessera::server GTest::gtest_main tessera_warnings)
 target_compile_definitions(server_tests PRIVATE TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+target_compile_definitions(server_tests PRIVATE
+    TESSERA_CHARTS_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/tests/e2e/fixtures")
 gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 add_test(NAME server_process

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "charts.h"
 #include "tessera/image_io.h"
 #include "tessera/scene_json.h"
 #include "test_server.h"
@@ -57,14 +58,106 @@ TEST(HttpApi, DrainingRefusesNewRendersAndJobsWith503) {
     }
 }
 
-TEST(HttpApi, RootServesAPlaceholderPage) {
+TEST(HttpApi, RootServesTheWebPageUnderAStrictPolicy) {
     TestServer server;
     auto res = server.client().Get("/");
     ASSERT_TRUE(res);
     EXPECT_EQ(res->status, 200);
     EXPECT_EQ(res->get_header_value("Content-Type"), "text/html; charset=utf-8");
     EXPECT_NE(res->body.find("<html"), std::string::npos);
-    EXPECT_NE(res->body.find("/v1/examples"), std::string::npos);
+    EXPECT_NE(res->body.find("src=\"/app.js\""), std::string::npos);
+    const std::string policy = res->get_header_value("Content-Security-Policy");
+    for (const char* part :
+         {"default-src 'self'", "script-src 'self'",
+          "img-src 'self' blob: data:", "connect-src 'self'", "frame-ancestors 'none'"}) {
+        EXPECT_NE(policy.find(part), std::string::npos) << part;
+    }
+    EXPECT_EQ(policy.find("unsafe-inline"), std::string::npos);
+    EXPECT_EQ(res->get_header_value("Cache-Control"), "no-cache");
+    EXPECT_FALSE(res->get_header_value("ETag").empty());
+    // No inline script: every <script> names its file.
+    EXPECT_EQ(res->body.find("<script>"), std::string::npos);
+}
+
+TEST(HttpApi, ThePagesFilesAreServedFromTheBinaryWithTheirTypes) {
+    TestServer server;
+    auto c = server.client();
+    const std::vector<std::pair<std::string, std::string>> files = {
+        {"/app.js", "text/javascript; charset=utf-8"},
+        {"/editor.js", "text/javascript; charset=utf-8"},
+        {"/json-text.js", "text/javascript; charset=utf-8"},
+        {"/chart.js", "text/javascript; charset=utf-8"},
+        {"/style.css", "text/css; charset=utf-8"},
+        {"/favicon.svg", "image/svg+xml"}};
+    for (const auto& [path, type] : files) {
+        auto res = c.Get(path);
+        ASSERT_TRUE(res) << path;
+        EXPECT_EQ(res->status, 200) << path;
+        EXPECT_EQ(res->get_header_value("Content-Type"), type) << path;
+        EXPECT_EQ(res->get_header_value("X-Content-Type-Options"), "nosniff") << path;
+        EXPECT_FALSE(res->body.empty()) << path;
+        // Revalidation: the same ETag is a 304 without a body.
+        const std::string etag = res->get_header_value("ETag");
+        ASSERT_FALSE(etag.empty()) << path;
+        auto again = c.Get(path, {{"If-None-Match", etag}});
+        ASSERT_TRUE(again) << path;
+        EXPECT_EQ(again->status, 304) << path;
+        EXPECT_TRUE(again->body.empty()) << path;
+        auto other = c.Get(path, {{"If-None-Match", "\"stale\""}});
+        ASSERT_TRUE(other) << path;
+        EXPECT_EQ(other->status, 200) << path;
+    }
+    // Only the listed files: nothing else of the directory, no way up.
+    for (const char* path : {"/index.html", "/package.json", "/app.js/", "/appXjs", "/../app.js"}) {
+        auto res = c.Get(path);
+        ASSERT_TRUE(res) << path;
+        EXPECT_EQ(res->status, 404) << path;
+    }
+    auto head = c.Head("/app.js");
+    ASSERT_TRUE(head);
+    EXPECT_EQ(head->status, 200);
+    EXPECT_TRUE(head->body.empty());
+    auto post = c.Post("/app.js", "x", "text/plain");
+    ASSERT_TRUE(post);
+    EXPECT_EQ(post->status, 405);
+}
+
+TEST(HttpApi, SpeedAccuracyChartIs404WithTheErrorShapeWithoutData) {
+    ServerOptions options = test_options();
+    options.charts_dir = "";  // TestServer loads nothing: the route has no data
+    TestServer server(options);
+    auto res = server.client().Get("/v1/charts/speed-accuracy");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 404);
+    EXPECT_EQ(res->get_header_value("Content-Type"), "application/json");
+    EXPECT_EQ(error_of(res)["code"], "not_found");
+    EXPECT_NE(error_of(res)["message"].get<std::string>().find("no benchmark data yet"),
+              std::string::npos);
+}
+
+TEST(HttpApi, SpeedAccuracyChartServesTheChartsDirectorysFile) {
+    ServerOptions options = test_options();
+    options.charts_dir = TESSERA_CHARTS_FIXTURE_DIR;
+    TestServer server(options);
+    auto res = server.client().Get("/v1/charts/speed-accuracy");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 200);
+    EXPECT_EQ(res->get_header_value("Content-Type"), "application/json");
+    const json data = json::parse(res->body);
+    ASSERT_TRUE(data["scenes"].is_array());
+    EXPECT_EQ(data["scenes"][0]["scene"], "soft-shadows");
+    // The order the bench wrote is kept.
+    EXPECT_EQ(data["scenes"][0]["curves"][0]["method"], "random");
+}
+
+TEST(Charts, AMissingFileIsNoErrorButAnUnreadableDirectoryIs) {
+    const auto empty = load_charts(TESSERA_SCENES_DIR);  // a directory without the file
+    ASSERT_TRUE(empty);
+    EXPECT_TRUE(empty->speed_accuracy.empty());
+    EXPECT_NE(empty->missing.find("speed-accuracy.json does not exist"), std::string::npos);
+    const auto missing = load_charts("/nonexistent/charts");
+    ASSERT_FALSE(missing);
+    EXPECT_NE(missing.error().find("/nonexistent/charts"), std::string::npos);
 }
 
 TEST(HttpApi, ExamplesAreTheValidScenesOfTheScenesDirectoryByName) {

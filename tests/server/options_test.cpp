@@ -111,6 +111,14 @@ TEST(ServerOptions, EnvironmentFallbacksAndTheFlagWins) {
     EXPECT_EQ(o.limits.max_body_bytes, 3u << 20);
 }
 
+TEST(ServerOptions, ChartsDirectoryByFlagOrEnvironment) {
+    EXPECT_EQ(options({}).charts_dir, "");
+    EXPECT_EQ(options({"--charts-dir", "/c"}).charts_dir, "/c");
+    EXPECT_EQ(options({}, {{"TESSERA_CHARTS_DIR", "/d"}}).charts_dir, "/d");
+    EXPECT_EQ(options({"--charts-dir=/c"}, {{"TESSERA_CHARTS_DIR", "/d"}}).charts_dir, "/c");
+    EXPECT_EQ(error({"--charts-dir="}), "tessera-server: --charts-dir=: must not be empty");
+}
+
 TEST(ServerOptions, RefusalsNameTheFlag) {
     EXPECT_EQ(error({"--port", "abc"}), "tessera-server: --port abc: not an integer");
     EXPECT_EQ(error({"--port", "70000"}),
@@ -136,8 +144,9 @@ TEST(ServerOptions, HelpAndVersion) {
         const auto parsed = parse({flag});
         ASSERT_TRUE(parsed);
         const auto& text = std::get<ShowText>(*parsed).text;
-        for (const char* mention : {"--max-body-mb", "TESSERA_MAX_BODY_MB", "--drain-timeout-s",
-                                    "--examples-dir", "Exit status"}) {
+        for (const char* mention :
+             {"--max-body-mb", "TESSERA_MAX_BODY_MB", "--drain-timeout-s", "--examples-dir",
+              "--charts-dir", "TESSERA_CHARTS_DIR", "Exit status"}) {
             EXPECT_NE(text.find(mention), std::string::npos) << mention;
         }
     }

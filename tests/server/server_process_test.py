@@ -170,6 +170,11 @@ r = run(["--examples-dir", "/nonexistent/scenes"])
 if r.returncode != 1 or "/nonexistent/scenes" not in r.stderr:
     fail(f"bad examples dir: exit {r.returncode}, stderr {r.stderr!r}")
 
+check("a --charts-dir that cannot be read: exit 1, naming it")
+r = run(["--charts-dir", "/nonexistent/charts"])
+if r.returncode != 1 or "/nonexistent/charts" not in r.stderr:
+    fail(f"bad charts dir: exit {r.returncode}, stderr {r.stderr!r}")
+
 # ---- A running server ----
 
 check("without flags the examples come from the repository's scenes/ (found from the binary)")
@@ -178,6 +183,15 @@ status, headers, body = request(server, "/v1/examples")
 examples = json.loads(body)
 if status != 200 or "whitted" not in examples or "glass" not in examples:
     fail(f"/v1/examples: {status} {sorted(examples)[:10]}")
+
+check("the web page comes with the binary: GET / (under its policy) and its script")
+status, headers, body = request(server, "/")
+if status != 200 or b'src="/app.js"' not in body or "default-src 'self'" not in headers.get(
+        "Content-Security-Policy", ""):
+    fail(f"GET /: {status} {dict(headers)} {body[:200]!r}")
+status, headers, body = request(server, "/app.js")
+if status != 200 or not headers.get("Content-Type", "").startswith("text/javascript"):
+    fail(f"GET /app.js: {status} {dict(headers)}")
 
 check("the access log has one line per request on stderr")
 request(server, "/healthz")

@@ -8,6 +8,7 @@
 
 #include <sstream>
 
+#include "charts.h"
 #include "examples.h"
 
 namespace tessera::server::test {
@@ -27,11 +28,19 @@ ServerOptions test_options() {
 TestServer::TestServer(ServerOptions options) {
     auto examples = load_examples(options.examples_dir);
     EXPECT_TRUE(examples) << (examples ? "" : examples.error());
-    api_ = std::make_unique<HttpApi>(options, examples ? *examples : Examples{},
-                                     [this](std::string_view line) {
-                                         const std::lock_guard lock(log_mutex_);
-                                         log_.emplace_back(line);
-                                     });
+    Charts charts;
+    if (!options.charts_dir.empty()) {
+        auto loaded = load_charts(options.charts_dir);
+        EXPECT_TRUE(loaded) << (loaded ? "" : loaded.error());
+        if (loaded) charts = *loaded;
+    }
+    api_ = std::make_unique<HttpApi>(
+        options, examples ? *examples : Examples{},
+        [this](std::string_view line) {
+            const std::lock_guard lock(log_mutex_);
+            log_.emplace_back(line);
+        },
+        charts);
     const auto port = api_->start();
     EXPECT_TRUE(port) << (port ? "" : port.error());
     port_ = port ? *port : 0;

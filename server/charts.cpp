@@ -1,0 +1,71 @@
+#include "charts.h"
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
+
+#ifndef TESSERA_SOURCE_CHARTS_DIR
+#define TESSERA_SOURCE_CHARTS_DIR ""
+#endif
+
+namespace tessera::server {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kSpeedAccuracy = "speed-accuracy.json";
+
+}  // namespace
+
+Expected<Charts, std::string> load_charts(const std::string& dir) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) {
+        return Unexpected{dir + ": " + (ec ? ec.message() : std::string("not a directory"))};
+    }
+    Charts charts;
+    const fs::path file = fs::path(dir) / kSpeedAccuracy;
+    const std::string where = file.string();
+    if (!fs::exists(file, ec)) {
+        charts.missing = "no benchmark data yet: " + where + " does not exist";
+        return charts;
+    }
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (!in) {
+        charts.missing = "no benchmark data yet: " + where + " cannot be read";
+        return charts;
+    }
+    // ordered_json: the curves keep the order the bench wrote them in.
+    const auto data =
+        nlohmann::ordered_json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+    if (data.is_discarded() || !data.is_object()) {
+        charts.missing = "no benchmark data yet: " + where + " is not a JSON object";
+        return charts;
+    }
+    charts.speed_accuracy = data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    return charts;
+}
+
+std::string default_charts_dir() {
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    std::vector<fs::path> candidates;
+    if (!ec) {
+        const fs::path dir = exe.parent_path();
+        candidates = {dir / "charts", dir / ".." / "share" / "tessera" / "charts",
+                      dir / ".." / ".." / ".." / "docs" / "charts"};
+    }
+    if (std::string_view(TESSERA_SOURCE_CHARTS_DIR).size() > 0) {
+        candidates.emplace_back(TESSERA_SOURCE_CHARTS_DIR);
+    }
+    for (const fs::path& candidate : candidates) {
+        if (fs::is_directory(candidate, ec)) return fs::weakly_canonical(candidate, ec).string();
+    }
+    return {};
+}
+
+}  // namespace tessera::server
