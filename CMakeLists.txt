@@ -49,6 +49,15 @@ add_subdirectory(renderer)
 add_subdirectory(client)
 add_subdirectory(server)
 
+# `cmake --install`: the two programs, and beside them (../share/tessera/, where the server
+# looks when no --examples-dir or --charts-dir is given) the example scenes and the charts.
+include(GNUInstallDirs)
+install(TARGETS tessera tessera-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tessera/scenes
+        FILES_MATCHING PATTERN "*.json")
+install(DIRECTORY docs/charts/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tessera/charts OPTIONAL
+        FILES_MATCHING PATTERN "*.json")
+
 if(TESSERA_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)

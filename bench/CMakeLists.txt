@@ -37,3 +37,11 @@ if(TESSERA_BUILD_TESTS)
     add_test(NAME bench_http_runs
              COMMAND http_bench --repeat 3 --load-seconds 0.3 --big 64x36 --big-repeat 1)
 endif()
+
+# Scaling over 1 and 2 servers of one render thread each, with the time split
+# (bench/scaling.py; README "Rendering on many machines").
+if(TESSERA_BUILD_TESTS)
+    add_test(NAME bench_scaling_runs
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scaling.py --quick
+                     --tessera $<TARGET_FILE:tessera> --server $<TARGET_FILE:tessera-server>)
+endif()

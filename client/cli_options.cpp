@@ -327,6 +327,10 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
         return in.error(std::string(have_parallel ? "--parallel" : "--retries") +
                         " applies to a render over servers (--server)");
     }
+    if (!r.servers.empty() && have_threads) {
+        // Taken and dropped, it would look as if it counted: the servers' own --threads do.
+        return in.error("--threads applies to a render here; servers use their own --threads");
+    }
     if (!r.servers.empty() && !have_tile) r.tile_size = 64;
     return Command{std::move(r)};
 }

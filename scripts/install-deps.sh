@@ -8,6 +8,7 @@ packages=(
     libcpp-httplib-dev
     povray libembree-dev  # the peers of bench/ (the renderer itself needs neither)
     chromium              # the browser of the web page's tests (tests/e2e), driven headless
+    nginx-light python3-yaml  # the balancer of tests/distributed, and its files' test
 )
 # The web page's tests run under Node with npm (playwright-core from the npm registry, no
 # browser download): Debian's nodejs and npm, only where no node is installed at all (a newer

@@ -63,3 +63,15 @@ add_executable(client_tests
 target_link_libraries(client_tests PRIVATE tessera::client tessera::server GTest::gtest_main
                       tessera_warnings)
 gtest_discover_tests(client_tests DISCOVERY_TIMEOUT 60)
+
+# Three servers behind a real nginx (config generated from docker/nginx.conf) on loopback:
+# through nginx, with a server killed mid-render, the client's own retries, batch tiles.
+add_test(NAME distributed_nginx
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/distributed/nginx_e2e.py
+                 $<TARGET_FILE:tessera> $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
+set_tests_properties(distributed_nginx PROPERTIES TIMEOUT 600)
+
+# The container and cluster files parse, and agree with each other and with the server.
+add_test(NAME docker_files
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/distributed/docker_files_test.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tessera-server>)

@@ -228,6 +228,9 @@ private:
         c->set_read_timeout(o_.timeout_s, 0);
         c->set_write_timeout(60, 0);
         c->set_keep_alive(true);
+        // Without it, on a kept connection the body waits for the ACK of the headers, which
+        // the server delays (Nagle against delayed ACK): 40 ms a tile.
+        c->set_tcp_nodelay(true);
         return c;
     }
 

@@ -276,6 +276,8 @@ run 2 render "$MINIMAL" -o "$T/x.png" --server localhost:8080
 stderr_has "must be an http:// URL"
 run 2 render "$MINIMAL" -o "$T/x.png" --parallel 4
 stderr_has "--parallel applies to a render over servers"
+run 2 render "$MINIMAL" -o "$T/x.png" --server http://127.0.0.1:9 --threads 2
+stderr_has "--threads applies to a render here"
 
 check "an unreachable server is a failed render (exit 1), named, with no file left"
 run 1 render "$MINIMAL" -o "$T/x.png" --server http://127.0.0.1:9 --retries 0

@@ -1,0 +1,50 @@
+# Three tessera-server replicas behind nginx (docker/nginx.conf), on http://localhost:8080.
+#
+#   docker compose -f docker/compose.yaml up --build        (from the repository's root)
+#   podman-compose -f docker/compose.yaml up --build
+#
+# Renders go to the replica with the fewest in flight and are retried on another when one
+# fails; the client sees one server: `tessera render SCENE --server http://localhost:8080`.
+name: tessera
+
+x-server: &server
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+    target: runtime
+  image: localhost/tessera:latest
+  restart: unless-stopped
+  environment:
+    # One render at a time per replica, on every core the container gets: a tile's latency is
+    # what the client waits on, and the balancer spreads the tiles.
+    TESSERA_MAX_CONCURRENT: "1"
+    TESSERA_DRAIN_TIMEOUT_S: "30"
+  # Longer than the drain: SIGTERM lets the renders in flight finish.
+  stop_grace_period: 40s
+  healthcheck:
+    test: ["CMD", "bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/8080 && printf 'GET /readyz HTTP/1.0\\r\\n\\r\\n' >&3 && head -n1 <&3 | grep -q ' 200 '"]
+    interval: 10s
+    timeout: 3s
+    start_period: 5s
+    retries: 3
+  read_only: true
+  tmpfs: [/tmp]
+  cap_drop: [ALL]
+  security_opt: ["no-new-privileges:true"]
+
+services:
+  server-1: *server
+  server-2: *server
+  server-3: *server
+  nginx:
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+      target: balancer
+    image: localhost/tessera-balancer:latest
+    restart: unless-stopped
+    ports: ["8080:8080"]
+    depends_on:
+      server-1: {condition: service_healthy}
+      server-2: {condition: service_healthy}
+      server-3: {condition: service_healthy}
