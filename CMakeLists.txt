@@ -12,7 +12,10 @@ endif()
 option(TESSERA_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 option(TESSERA_BUILD_BENCH "Build the benchmarks" ON)
-option(TESSERA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The presets `asan` and `tsan` set it; scripts/test.sh runs the suite under both.
+set(TESSERA_SANITIZER "" CACHE STRING
+    "Sanitizers to build with: address (AddressSanitizer and UndefinedBehaviorSanitizer), thread (ThreadSanitizer), or none")
+set_property(CACHE TESSERA_SANITIZER PROPERTY STRINGS "" address thread)
 
 # Warnings, gathered in one target that every target links PRIVATE.
 add_library(tessera_warnings INTERFACE)
@@ -30,9 +33,17 @@ target_compile_options(tessera_warnings INTERFACE
 add_library(tessera_fp INTERFACE)
 target_compile_options(tessera_fp INTERFACE -ffp-contract=off -fno-fast-math)
 
-if(TESSERA_SANITIZE)
-    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+# A report fails the test that caused it: no recovery, and the error exit code of each
+# sanitizer's runtime (its options come from the environment, see CMakePresets.json).
+if(TESSERA_SANITIZER STREQUAL "address")
+    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                        -fno-omit-frame-pointer)
     add_link_options(-fsanitize=address,undefined)
+elseif(TESSERA_SANITIZER STREQUAL "thread")
+    add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=thread)
+elseif(NOT TESSERA_SANITIZER STREQUAL "")
+    message(FATAL_ERROR "TESSERA_SANITIZER: ${TESSERA_SANITIZER} is not address, thread or empty")
 endif()
 
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -1,6 +1,6 @@
 # Tessera's images, built from the repository's root:
 #
-#   podman --runtime runc build --network host --pull=never -f docker/Dockerfile -t tessera .
+#   podman --runtime runc build --format docker --network host --pull=never -f docker/Dockerfile -t tessera .
 #   (or docker build -f docker/Dockerfile -t tessera .)
 #
 # Stages: `builder` builds and tests everything; `balancer` is nginx with docker/nginx.conf
@@ -53,6 +53,7 @@ EXPOSE 8080
 # SIGTERM drains: renders in flight finish (within --drain-timeout-s), then exit 0.
 STOPSIGNAL SIGTERM
 # Ready when /readyz says 200 (not while draining). bash's /dev/tcp: the image has no curl.
+# (podman keeps a HEALTHCHECK only in the docker image format: build --format docker.)
 HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
     CMD ["bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/${TESSERA_PORT} && printf 'GET /readyz HTTP/1.0\\r\\n\\r\\n' >&3 && head -n1 <&3 | grep -q ' 200 '"]
 ENTRYPOINT ["/usr/local/bin/tessera-server"]

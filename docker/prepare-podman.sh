@@ -6,7 +6,7 @@
 #
 #   docker/prepare-podman.sh            # once; then, as it prints:
 #   export CONTAINERS_CONF=$PWD/docker/containers.conf
-#   podman --runtime runc build --network host --pull=never -f docker/Dockerfile -t tessera .
+#   podman --runtime runc build --format docker --network host --pull=never -f docker/Dockerfile -t tessera .
 #
 # Needs root (debootstrap, podman's storage). Idempotent: a base image already there is kept
 # (TESSERA_REBUILD_BASE=1 makes it again).
@@ -47,5 +47,5 @@ fi
 
 echo "Ready. Build and run with:"
 echo "  export CONTAINERS_CONF=$conf"
-echo "  podman --runtime runc build --network host --pull=never -f docker/Dockerfile -t tessera ."
+echo "  podman --runtime runc build --format docker --network host --pull=never -f docker/Dockerfile -t tessera ."
 echo "  podman --runtime runc run --rm --network host -e TESSERA_PORT=8080 tessera"

@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds Release, and runs every test. CI runs exactly this.
+# Installs what is missing, builds, and runs every test: the whole suite in Release, again
+# under AddressSanitizer and UndefinedBehaviorSanitizer, and the tests of code that runs
+# threads under ThreadSanitizer (CMakePresets.json). CI runs exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-cmake --preset release -DTESSERA_BUILD_TESTS=ON
-cmake --build --preset release
-ctest --preset release -j2
+for preset in release asan tsan; do
+    echo "== $preset"
+    cmake --preset "$preset" -DTESSERA_BUILD_TESTS=ON
+    cmake --build --preset "$preset"
+    ctest --preset "$preset" -j2
+done

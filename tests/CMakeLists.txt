@@ -1,6 +1,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# How much longer the waits of tests that wait on renders are (never what they check): the
+# sanitizer builds trace several times slower than Release.
+set(TESSERA_TEST_SLOWDOWN 1)
+if(TESSERA_SANITIZER)
+    set(TESSERA_TEST_SLOWDOWN 5)
+endif()
+
 # One test binary per component; each test is its own ctest entry (gtest_discover_tests).
 add_executable(renderer_tests
     renderer/bvh_test.cpp
@@ -26,35 +33,49 @@ target_link_libraries(renderer_tests PRIVATE tessera::renderer GTest::gtest_main
 target_compile_definitions(renderer_tests PRIVATE
     TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
     TESSERA_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
-gtest_discover_tests(renderer_tests DISCOVERY_TIMEOUT 60)
+# Under ThreadSanitizer (the tsan preset) only what runs threads is registered: of the
+# renderer, the tiles and determinism tests (thread pools, cancellation); the server's and the
+# client's tests; the server as a process; the cluster test. The rest is single-threaded and
+# runs under ASan and UBSan (the asan preset) with everything else.
+set(tsan_only_threads "")
+if(TESSERA_SANITIZER STREQUAL "thread")
+    set(tsan_only_threads TEST_FILTER "Tiles.*:Determinism.*:*/Determinism.*")
+endif()
+gtest_discover_tests(renderer_tests DISCOVERY_TIMEOUT 60 ${tsan_only_threads})
 
-# Each public header compiles on its own: one translation unit per header.
-file(GLOB tessera_public_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/renderer/include/tessera/*.h)
-set(header_tus)
-foreach(header ${tessera_public_headers})
-    get_filename_component(name ${header} NAME_WE)
-    set(tu ${CMAKE_CURRENT_BINARY_DIR}/headers/${name}_alone.cpp)
-    file(WRITE ${tu} "#include \"tessera/${name}.h\"\n#include \"tessera/${name}.h\"\n")
-    list(APPEND header_tus ${tu})
-endforeach()
-add_library(tessera_headers_alone OBJECT ${header_tus})
-target_link_libraries(tessera_headers_alone PRIVATE tessera::renderer tessera_warnings)
+if(NOT TESSERA_SANITIZER STREQUAL "thread")
+    # Each public header compiles on its own: one translation unit per header.
+    file(GLOB tessera_public_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/renderer/include/tessera/*.h)
+    set(header_tus)
+    foreach(header ${tessera_public_headers})
+        get_filename_component(name ${header} NAME_WE)
+        set(tu ${CMAKE_CURRENT_BINARY_DIR}/headers/${name}_alone.cpp)
+        file(WRITE ${tu} "#include \"tessera/${name}.h\"\n#include \"tessera/${name}.h\"\n")
+        list(APPEND header_tus ${tu})
+    endforeach()
+    add_library(tessera_headers_alone OBJECT ${header_tus})
+    target_link_libraries(tessera_headers_alone PRIVATE tessera::renderer tessera_warnings)
 
-# The command line, driven as a user drives it.
-add_test(NAME cli COMMAND ${CMAKE_COMMAND} -E env TESSERA=$<TARGET_FILE:tessera>
-         SCENES=${PROJECT_SOURCE_DIR}/scenes bash ${CMAKE_CURRENT_SOURCE_DIR}/client/cli_test.sh)
+    # The command line, driven as a user drives it.
+    add_test(NAME cli COMMAND ${CMAKE_COMMAND} -E env TESSERA=$<TARGET_FILE:tessera>
+             SCENES=${PROJECT_SOURCE_DIR}/scenes bash ${CMAKE_CURRENT_SOURCE_DIR}/client/cli_test.sh)
+endif()
 
 # The server's tests (tests/server/CMakeLists.txt).
 add_subdirectory(server)
 
-# The web page in a real browser (Debian's chromium driven by playwright-core from npm):
-# tests/e2e/run.sh starts the server built here on a free port; screenshots of each state go
-# to e2e-screenshots/ in the build folder.
-add_test(NAME e2e_browser
-         COMMAND ${CMAKE_COMMAND} -E env TESSERA_SERVER=$<TARGET_FILE:tessera-server>
-                 TESSERA_E2E_OUT=${CMAKE_BINARY_DIR}/e2e-screenshots
-                 bash ${PROJECT_SOURCE_DIR}/tests/e2e/run.sh)
-set_tests_properties(e2e_browser PROPERTIES TIMEOUT 300)
+if(NOT TESSERA_SANITIZER STREQUAL "thread")
+    # The web page in a real browser (Debian's chromium driven by playwright-core from npm):
+    # tests/e2e/run.sh starts the server built here on a free port; screenshots of each state go
+    # to e2e-screenshots/ in the build folder.
+    add_test(NAME e2e_browser
+             COMMAND ${CMAKE_COMMAND} -E env TESSERA_SERVER=$<TARGET_FILE:tessera-server>
+                     TESSERA_E2E_OUT=${CMAKE_BINARY_DIR}/e2e-screenshots
+                     TESSERA_E2E_SLOWDOWN=${TESSERA_TEST_SLOWDOWN}
+                     bash ${PROJECT_SOURCE_DIR}/tests/e2e/run.sh)
+    math(EXPR e2e_timeout "300 * ${TESSERA_TEST_SLOWDOWN}")
+    set_tests_properties(e2e_browser PROPERTIES TIMEOUT ${e2e_timeout})
+endif()
 
 # The client library: distributed renders against in-process servers, batch tiles, stitch.
 add_executable(client_tests
@@ -69,9 +90,17 @@ gtest_discover_tests(client_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME distributed_nginx
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/distributed/nginx_e2e.py
                  $<TARGET_FILE:tessera> $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
-set_tests_properties(distributed_nginx PROPERTIES TIMEOUT 600)
+set_tests_properties(distributed_nginx PROPERTIES TIMEOUT 600
+                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
 
-# The container and cluster files parse, and agree with each other and with the server.
-add_test(NAME docker_files
-         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/distributed/docker_files_test.py
-                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tessera-server>)
+if(NOT TESSERA_SANITIZER STREQUAL "thread")
+    # The container and cluster files parse, and agree with each other and with the server.
+    add_test(NAME docker_files
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/distributed/docker_files_test.py
+                     ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tessera-server>)
+
+    # docker/slurm/render.sh against a stand-in for sbatch.
+    add_test(NAME slurm_array
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed/slurm_test.sh
+                     $<TARGET_FILE:tessera> ${PROJECT_SOURCE_DIR})
+endif()

@@ -16,6 +16,7 @@ Usage: nginx_e2e.py TESSERA TESSERA_SERVER SOURCE_DIR   (nginx from PATH or $NGI
 """
 
 import grp
+import json
 import os
 import pwd
 import re
@@ -30,8 +31,10 @@ import urllib.request
 
 TESSERA, SERVER, SOURCE = sys.argv[1], sys.argv[2], sys.argv[3]
 SCENE = os.path.join(SOURCE, "scenes", "soft-shadows.json")
+# Sanitizer builds trace several times slower: there the image is a quarter of the size.
+SLOWDOWN = int(os.environ.get("TESSERA_TEST_SLOWDOWN", "1"))
 TEMPLATE = os.path.join(SOURCE, "docker", "nginx.conf")
-TILE = "16"  # 1200 tiles of the 640 x 480 scene: plenty left when a server is killed
+TILE = "16"  # 1200 tiles of the 640 x 480 scene (300 at 320 x 240): plenty left to kill
 BATCH = 4
 
 
@@ -150,6 +153,14 @@ def main():
         fail("nginx is not installed (scripts/install-deps.sh installs nginx-light)")
     workdir = tempfile.mkdtemp(prefix="tessera-nginx-")
     os.chmod(workdir, 0o755)
+    global SCENE
+    if SLOWDOWN > 1:
+        with open(SCENE) as f:
+            scene = json.load(f)
+        scene["image"] = {"width": 320, "height": 240}
+        SCENE = os.path.join(workdir, "soft-shadows-320x240.json")
+        with open(SCENE, "w") as f:
+            json.dump(scene, f)
     servers, nginx_process = [], None
     try:
         local = os.path.join(workdir, "local.png")

@@ -16,6 +16,10 @@ import {chromium} from "playwright-core";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const repo = path.resolve(here, "../..");
+// Sanitizer builds trace several times slower: their ctest entry sets this factor, and every
+// wait below is scaled by it.
+const slowdown = Number(process.env.TESSERA_E2E_SLOWDOWN || 1);
+const ms = (n) => n * slowdown;
 const serverBin = process.env.TESSERA_SERVER || path.join(repo, "build/release/server/tessera-server");
 const outDir = process.env.TESSERA_E2E_OUT || path.join(repo, "build/release/e2e-screenshots");
 const chromiumBin = process.env.CHROMIUM || "/usr/bin/chromium";
@@ -105,6 +109,7 @@ after(async () => {
 // A new page on `url` (its examples loaded), recording what goes wrong in it.
 async function openPage(url, viewport = kWide) {
     const page = await browser.newPage();
+    page.setDefaultTimeout(ms(30000));
     await page.setViewportSize(viewport);
     const log = {console: [], errors: []};
     page.on("console", (m) => {
@@ -144,7 +149,7 @@ async function setKnob(page, selector, value) {
     await page.press(selector, "Enter");
 }
 
-async function waitState(page, state, timeout = 30000) {
+async function waitState(page, state, timeout = ms(30000)) {
     await page.waitForFunction((s) => document.querySelector("#state").textContent === s, state,
                                {timeout});
 }
@@ -224,7 +229,7 @@ test("an example renders and its tiles appear before the job ends", async () => 
     await page.waitForFunction(() => {
         const j = window.tessera.job;
         return j && j.active && j.paintsLive > 0 && j.tilesDone < j.tilesTotal;
-    }, null, {timeout: 30000});
+    }, null, {timeout: ms(30000)});
     const mid = await pageJob(page);
     assert.ok(mid.active && mid.tilesDone > 0 && mid.tilesDone < mid.tilesTotal, JSON.stringify(mid));
     assert.equal(await stateOf(page), "running");
@@ -233,10 +238,10 @@ test("an example renders and its tiles appear before the job ends", async () => 
     await page.waitForFunction(() => {
         const j = window.tessera.job;
         return !j.active || j.tilesDone >= 0.6 * j.tilesTotal;
-    }, null, {timeout: 60000});
+    }, null, {timeout: ms(60000)});
     const file = await shot(page, "02-rendering.png");
     if (readmeShot) fs.copyFileSync(file, readmeShot);
-    await waitState(page, "done", 60000);
+    await waitState(page, "done", ms(60000));
     await page.waitForSelector("#final:not([hidden])");
     await page.waitForSelector("#download:not([hidden])");
     const done = await pageJob(page);
@@ -305,7 +310,7 @@ test("the controls edit the scene text, and read back what is typed", async () =
     await page.keyboard.press("Control+Enter");
     assert.equal(JSON.parse(await textOf(page)).render.samples, 2);
     await page.waitForFunction((id) => window.tessera.job.id && window.tessera.job.id !== id &&
-                                       window.tessera.job.state === "done", previous, {timeout: 60000});
+                                       window.tessera.job.state === "done", previous, {timeout: ms(60000)});
     await setKnob(page, "#k-samples", 4);
     text = await textOf(page);
     // A value out of range is not written.
@@ -328,11 +333,11 @@ test("Cancel stops a long job", async () => {
     const page = renderPage;
     await setText(page, longScene());
     await page.click("#render");
-    await page.waitForFunction(() => window.tessera.job && window.tessera.job.tilesDone > 0, null, {timeout: 60000});
+    await page.waitForFunction(() => window.tessera.job && window.tessera.job.tilesDone > 0, null, {timeout: ms(60000)});
     const running = await pageJob(page);
     const clicked = Date.now();
     await page.click("#cancel");
-    await waitState(page, "cancelled", 15000);
+    await waitState(page, "cancelled", ms(15000));
     const took = Date.now() - clicked;
     const status = await jobStatus(running.id);
     assert.equal(status.state, "cancelled");
@@ -347,19 +352,19 @@ test("a second render while one runs cancels it, visibly (Ctrl+Enter renders)", 
     await page.click("#editor textarea");
     await page.keyboard.press("Control+Enter");
     await page.waitForFunction(() => window.tessera.job && window.tessera.job.state === "running" &&
-                                     window.tessera.job.tilesDone > 0, null, {timeout: 60000});
+                                     window.tessera.job.tilesDone > 0, null, {timeout: ms(60000)});
     const first = await pageJob(page);
     await page.keyboard.press("Control+Enter");
     await page.waitForFunction((id) => window.tessera.job && window.tessera.job.id && window.tessera.job.id !== id,
-                               first.id, {timeout: 20000});
+                               first.id, {timeout: ms(20000)});
     await page.waitForSelector("#notice:not([hidden])");
     assert.match(await page.textContent("#notice"), /previous render was cancelled/);
     assert.equal((await jobStatus(first.id)).state, "cancelled");
-    await page.waitForFunction(() => window.tessera.job.state === "running", null, {timeout: 30000});
+    await page.waitForFunction(() => window.tessera.job.state === "running", null, {timeout: ms(30000)});
     await shot(page, "06-replaced.png");
     const second = await pageJob(page);
     await page.click("#cancel");
-    await waitState(page, "cancelled", 15000);
+    await waitState(page, "cancelled", ms(15000));
     assert.equal((await jobStatus(second.id)).state, "cancelled");
 });
 
@@ -428,12 +433,12 @@ test("a busy server's 503 is shown with its retry time, and retried", async () =
     try {
         await setText(page, fs.readFileSync(path.join(scenes, "whitted.json"), "utf8"));
         await page.click("#render");
-        await waitState(page, "busy", 10000);
+        await waitState(page, "busy", ms(10000));
         assert.match(await page.textContent("#status-text"), /busy: retrying in \d+ s/);
         assert.match(await page.textContent("#notice"), /retrying in \d+ s/);
         await shot(page, "09-busy.png");
         // One automatic retry; then a button.
-        await page.waitForSelector("#notice button", {timeout: 15000});
+        await page.waitForSelector("#notice button", {timeout: ms(15000)});
         assert.match(await page.textContent("#notice"), /Retry now/);
         assert.equal(await stateOf(page), "busy");
         assert.ok(await page.isHidden("#scene-error"), "not shown as an error of the scene");
@@ -441,7 +446,7 @@ test("a busy server's 503 is shown with its retry time, and retried", async () =
         await fetch(`${server.url}v1/jobs/${other.id}`, {method: "DELETE"});
     }
     await page.click("#notice button");
-    await waitState(page, "done", 30000);
+    await waitState(page, "done", ms(30000));
 });
 
 test("the speed-against-accuracy chart, one sentence per curve", async () => {
@@ -502,7 +507,7 @@ test("works on a narrow, phone-sized window", async () => {
     // A value typed into a control, then a tap on Render: the render has it.
     await page.fill("#k-samples", "2");
     await page.click("#render");
-    await waitState(page, "done", 30000);
+    await waitState(page, "done", ms(30000));
     assert.equal(JSON.parse(await page.evaluate(() => window.tessera.job.text)).render.samples, 2);
     assert.equal(JSON.parse(await textOf(page)).render.samples, 2);
     await page.waitForSelector("#final:not([hidden])");

@@ -11,12 +11,16 @@ add_executable(server_tests
     request_checks_test.cpp
     test_server.cpp)
 target_link_libraries(server_tests PRIVATE tessera::server GTest::gtest_main tessera_warnings)
-target_compile_definitions(server_tests PRIVATE TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+target_compile_definitions(server_tests PRIVATE TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+                           TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
 target_compile_definitions(server_tests PRIVATE
     TESSERA_CHARTS_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/tests/e2e/fixtures")
-gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+math(EXPR server_test_timeout "120 * ${TESSERA_TEST_SLOWDOWN}")
+gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${server_test_timeout})
 
 add_test(NAME server_process
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/server_process_test.py
                  $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
-set_tests_properties(server_process PROPERTIES TIMEOUT 180)
+math(EXPR server_process_timeout "180 * ${TESSERA_TEST_SLOWDOWN}")
+set_tests_properties(server_process PROPERTIES TIMEOUT ${server_process_timeout}
+                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})

@@ -36,7 +36,7 @@ struct Gate {
 };
 
 bool eventually(const std::function<bool()>& condition) {
-    for (int i = 0; i < 4000 && !condition(); ++i)
+    for (int i = 0; i < 4000 * TESSERA_TEST_SLOWDOWN && !condition(); ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     return condition();
 }

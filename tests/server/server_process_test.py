@@ -22,7 +22,9 @@ import urllib.error
 import urllib.request
 
 SERVER, REPO = sys.argv[1], sys.argv[2]
-HANG = 30  # seconds: longer than anything here takes, short enough to fail a hung run
+# Seconds: longer than anything here takes, short enough to fail a hung run; scaled for the
+# sanitizer builds, which trace several times slower (tests/CMakeLists.txt sets the factor).
+HANG = 30 * int(os.environ.get("TESSERA_TEST_SLOWDOWN", "1"))
 
 
 def check(what):

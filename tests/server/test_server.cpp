@@ -87,7 +87,8 @@ std::string long_scene() {
 }
 
 bool eventually(const std::function<bool()>& condition, std::chrono::milliseconds limit) {
-    const auto deadline = std::chrono::steady_clock::now() + limit;
+    // Sanitizer builds trace several times slower (tests/CMakeLists.txt sets the factor).
+    const auto deadline = std::chrono::steady_clock::now() + limit * TESSERA_TEST_SLOWDOWN;
     while (std::chrono::steady_clock::now() < deadline) {
         if (condition()) return true;
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
