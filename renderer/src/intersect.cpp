@@ -8,6 +8,7 @@
 
 #include "pattern.h"
 #include "traversal.h"
+#include "unit_vector.h"
 
 namespace tessera::detail {
 namespace {
@@ -68,12 +69,14 @@ class ClosestSearch {
                 case PrimKind::triangle: {
                     const Triangle4& block = w_.triangle_blocks[ref.index()];
                     alignas(16) float ts[4], b1[4], b2[4];
-                    int mask = intersect4(block, leaf_ray_.local_origin(w_, block.anchor),
-                                          leaf_ray_.shear(), float_up(tmax), ts, b1, b2);
+                    const float* o = leaf_ray_.local_origin(w_, block);
+                    int mask = intersect4(block, o, leaf_ray_.shear(),
+                                          leaf_ray_.local_limit_up(tmax), ts, b1, b2);
                     for (; mask != 0; mask &= mask - 1) {
                         const int lane = __builtin_ctz(static_cast<unsigned>(mask));
-                        offer(ts[lane], PrimRef::make(PrimKind::triangle, block.triangle[lane]),
-                              b1[lane], b2[lane]);
+                        offer(leaf_ray_.to_ray(ts[lane]),
+                              PrimRef::make(PrimKind::triangle, block.triangle[lane]), b1[lane],
+                              b2[lane]);
                     }
                     break;
                 }
@@ -112,13 +115,15 @@ bool crossings(const WorldData& w, PrimRef ref, LeafRay& leaf_ray, double tmax, 
         case PrimKind::triangle: {
             const Triangle4& block = w.triangle_blocks[k];
             alignas(16) float ts[4], b1[4], b2[4];
-            int mask = intersect4(block, leaf_ray.local_origin(w, block.anchor), leaf_ray.shear(),
-                                  static_cast<float>(tmax), ts, b1, b2);
+            const float* o = leaf_ray.local_origin(w, block);
+            int mask = intersect4(block, o, leaf_ray.shear(), leaf_ray.local_limit_nearest(tmax),
+                                  ts, b1, b2);
             for (; mask != 0; mask &= mask - 1) {
                 const int lane = __builtin_ctz(static_cast<unsigned>(mask));
-                if (!(ts[lane] < tmax)) continue;
+                const double t_hit = leaf_ray.to_ray(ts[lane]);
+                if (!(t_hit < tmax)) continue;
                 const TriangleInfo& info = w.triangle_info[block.triangle[lane]];
-                if (!cross(info.material, ts[lane], info.object, ref)) return false;
+                if (!cross(info.material, t_hit, info.object, ref)) return false;
             }
             return true;
         }
@@ -160,9 +165,9 @@ class OcclusionSearch {
             if (ref.kind() == PrimKind::triangle) {
                 // Whether any lane hits before the limit is all that is asked: no division.
                 const Triangle4& block = w_.triangle_blocks[ref.index()];
-                occluded =
-                    intersect4(block, leaf_ray_.local_origin(w_, block.anchor), leaf_ray_.shear(),
-                               float_down(tmax), nullptr, nullptr, nullptr) != 0;
+                const float* o = leaf_ray_.local_origin(w_, block);
+                occluded = intersect4(block, o, leaf_ray_.shear(), leaf_ray_.local_limit_down(tmax),
+                                      nullptr, nullptr, nullptr) != 0;
             } else {
                 occluded = !crossings(w_, ref, leaf_ray_, tmax, any);
             }
@@ -337,9 +342,12 @@ Surface surface_at(const WorldData& w, const Ray& ray, const Hit& hit) {
             const TriangleInfo& info = w.triangle_info[i];
             const Triangle4& block = w.triangle_blocks[info.slot / 4];
             const std::uint32_t lane = info.slot % 4;
-            Vec3 v[3];  // relative to the anchor, exactly as the test saw them
+            // Relative to the anchor, exactly as the test saw them (in world units: scaling
+            // by a power of two is exact).
+            const double unit = block_unit(block.exponent);
+            Vec3 v[3];
             for (int k = 0; k < 3; ++k) {
-                v[k] = {block.v[k][0][lane], block.v[k][1][lane], block.v[k][2][lane]};
+                v[k] = Vec3{block.v[k][0][lane], block.v[k][1][lane], block.v[k][2][lane]} * unit;
             }
             const Vec3 e1 = hit.b1 * (v[1] - v[0]), e2 = hit.b2 * (v[2] - v[0]);
             const Vec3 local = v[0] + e1 + e2;
@@ -357,11 +365,14 @@ Surface surface_at(const WorldData& w, const Ray& ray, const Hit& hit) {
                 if (len > 0) s.shading_normal = interpolated / len;
             }
             s.material = info.material;
+            s.triangle = i;
+            s.b1 = hit.b1;
+            s.b2 = hit.b2;
             break;
         }
         case PrimKind::sphere: {
             const SphereShape& sphere = w.spheres[i];
-            s.normal = normalize(along - sphere.center);
+            s.normal = unit_vector(along - sphere.center);  // a sphere of any size
             const Vec3 radial = sphere.radius * s.normal;
             s.point = sphere.center + radial;
             s.error = gamma(kErrorTerms) * (abs(radial) + abs(s.point));

@@ -14,6 +14,12 @@ struct Surface {
     Vec3 normal;  // unit geometric normal, toward the primitive's front (outward for spheres)
     Vec3 shading_normal;  // unit, interpolated from vertex normals, same side as `normal`
     std::uint32_t material = 0;
+    // For a triangle: its index in WorldData::triangle_info and the barycentrics of vertices
+    // 1 and 2 at the hit, from which terminator.h lifts the origin of shadow rays.
+    std::uint32_t triangle = kNoSurfaceTriangle;
+    double b1 = 0, b2 = 0;
+
+    static constexpr std::uint32_t kNoSurfaceTriangle = 0xffffffffu;
 };
 
 // Origin for a ray that leaves the surface in direction `dir`: the point pushed along the

@@ -21,9 +21,11 @@ namespace tessera::detail {
 inline constexpr int kPacketSize = 16;
 
 // The ray as the leaf tests want it: the double ray, its shear for the triangle blocks, and
-// the origin relative to the anchor of the last block tested (blocks of one object follow one
-// another in a leaf, so it is seldom recomputed). Both are made only when a block is met:
-// many rays meet none.
+// the origin in the block coordinates of the last block tested (blocks of one object follow
+// one another in a leaf, so it is seldom recomputed), moved along the ray toward the object
+// when it starts far from it (origin_shift). to_ray() turns a block's t back into the ray's,
+// local_limit() the ray's limit into a block's. Both are made only when a block is met: many
+// rays meet none.
 class LeafRay {
   public:
     explicit LeafRay(const Ray& r) : ray(r) {}
@@ -34,17 +36,48 @@ class LeafRay {
         if (!shear_) shear_.emplace(ray.dir);
         return *shear_;
     }
-    const float* local_origin(const WorldData& w, std::uint32_t a) {
-        if (a != anchor_) {
-            anchor_ = a;
-            detail::local_origin(ray.origin, w.anchors[a], local_);
+    // The local origin for `block`.
+    const float* local_origin(const WorldData& w, const Triangle4& block) {
+        if (block.anchor != anchor_) {
+            anchor_ = block.anchor;
+            unit_ = block_unit(block.exponent);
+            inverse_unit_ = block_unit(-block.exponent);
+            const Vec3& anchor = w.anchors[anchor_];
+            shift_ = origin_shift(ray.origin, ray.dir, anchor, block.reach * unit_);
+            detail::local_origin(shift_ > 0 ? ray.origin + shift_ * ray.dir : ray.origin, anchor,
+                                 inverse_unit_, local_);
         }
         return local_;
+    }
+    // A block's t (from the last local origin) as a t on the ray: exactly t itself for an
+    // origin not moved and a block in world units.
+    double to_ray(float t) const { return shift_ + t * unit_; }
+    // The limit `tmax` on the ray as a limit in the last block's units from its local origin,
+    // rounded up (nothing before tmax is lost) or down (nothing at or beyond it is found).
+    float local_limit_up(double tmax) const {
+        if (shift_ > 0) {
+            tmax -= shift_;
+            if (std::isfinite(tmax)) tmax = next_up(tmax);  // the subtraction's rounding
+        }
+        return float_up(tmax * inverse_unit_);
+    }
+    float local_limit_down(double tmax) const {
+        if (shift_ > 0) {
+            tmax -= shift_;
+            if (std::isfinite(tmax)) tmax = next_down(tmax);
+        }
+        return float_down(tmax * inverse_unit_);
+    }
+    // The limit as the transmittance test has it: the nearest float, then compared in double.
+    float local_limit_nearest(double tmax) const {
+        return shift_ > 0 ? local_limit_up(tmax) : static_cast<float>(tmax * inverse_unit_);
     }
 
   private:
     std::optional<ShearRay> shear_;
     std::uint32_t anchor_ = 0xffffffffu;
+    double shift_ = 0;
+    double unit_ = 1, inverse_unit_ = 1;  // powers of two: scaling by them is exact
     float local_[3];
 };
 

@@ -10,6 +10,8 @@
 
 #include <immintrin.h>
 
+#include <bit>
+#include <cmath>
 #include <cstdint>
 
 #include "float_bounds.h"
@@ -19,11 +21,19 @@ namespace tessera::detail {
 
 inline constexpr std::uint32_t kNoTriangle = 0xffffffffu;
 
+// Coordinates in a block are relative to the anchor and in units of 2^exponent, a power of
+// two near the object's size: that scales every value of the test exactly (no digit changes),
+// and keeps its products (up to the cube of the size) inside the range of float for objects
+// of any size, 1e-30 as well as 1e30. `exponent` and `reach` are the object's, not only this
+// block's: every block of an object has the same, so a ray gets the same local origin and
+// the same rounding for all of them, and the test stays watertight across blocks.
 struct alignas(16) Triangle4 {
-    float v[3][3][4];           // [vertex][axis][lane], relative to the anchor; unused lanes all 0
+    float v[3][3][4];           // [vertex][axis][lane], local, in block units; unused lanes 0
     std::uint32_t triangle[4];  // index into WorldData::triangle_info, or kNoTriangle
     std::uint32_t anchor = 0;   // index into WorldData::anchors
-    std::uint32_t pad[3] = {};
+    std::int32_t exponent = 0;  // block units are 2^exponent world units
+    float reach = 0;  // in block units: no vertex of the object is farther from the anchor
+    std::uint32_t pad = 0;
 };
 static_assert(sizeof(Triangle4) == 176);
 
@@ -48,13 +58,37 @@ struct ShearRay {
     }
 };
 
-// The ray origin relative to an anchor, rounded to float.
-inline void local_origin(const Vec3& origin, const Vec3& anchor, float out[3]) {
-    for (int i = 0; i < 3; ++i)
-        out[i] = static_cast<float>(origin[i] - anchor[i]);
+// 2^exponent, the size of a block unit in world units, built from its bits (ldexp is a library
+// call, and this runs per object a ray meets); the library only outside normal doubles.
+inline double block_unit(int exponent) {
+    if (exponent < -1022 || exponent > 1023) return std::ldexp(1.0, exponent);
+    return std::bit_cast<double>(static_cast<std::uint64_t>(1023 + exponent) << 52);
 }
 
-// Per lane: the hit parameter t in (0, tmax] and the barycentric weights of vertices 1 and 2.
+// The ray origin relative to an anchor, times `inverse_unit` (a power of two, the inverse of
+// the block unit: exact), rounded to float.
+inline void local_origin(const Vec3& origin, const Vec3& anchor, double inverse_unit,
+                         float out[3]) {
+    for (int i = 0; i < 3; ++i)
+        out[i] = static_cast<float>((origin[i] - anchor[i]) * inverse_unit);
+}
+
+// How far along the ray (unit `dir`) its origin may be moved, in double, before the block
+// test: to twice the object's `reach` (world units) before the point nearest its anchor, or
+// not at all. Rounded to float, a local origin far from the anchor would keep only the
+// precision of its distance: a mesh 1e5 times its triangles' size away would be lost to
+// rounding (and to the rejection of hits closer than the test's error bound, which grows
+// with that distance). Moved, the origin is within a few reaches of the anchor, all hits on
+// the object lie at least one reach ahead of it (so the rejection of near hits never touches
+// them), and a ray that starts within twice the reach of the anchor (a ray leaving the
+// object's own surface) is not moved at all.
+inline double origin_shift(const Vec3& origin, const Vec3& dir, const Vec3& anchor, double reach) {
+    const double ahead = dot(anchor - origin, dir) - 2 * reach;
+    return ahead > 0 ? ahead : 0;
+}
+
+// Per lane: the hit parameter t in (0, tmax] and the barycentric weights of vertices 1 and 2,
+// t and tmax in block units from the local origin `o`.
 // Returns the mask of lanes that hit (bit i for lane i). With t_out null, only the mask: an
 // occlusion test needs no division.
 inline int intersect4(const Triangle4& b, const float o[3], const ShearRay& r, float tmax,

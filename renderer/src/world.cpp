@@ -9,6 +9,7 @@
 
 #include "mesh_transform.h"
 #include "tessera/validate.h"
+#include "unit_vector.h"
 #include "world_data.h"
 
 namespace tessera {
@@ -137,11 +138,13 @@ class WorldBuilder {
 
     void add_triangle(const std::array<Vec3, 3>& tri, const std::array<Vec3, 3>* normals,
                       std::uint32_t mat) {
-        // A triangle without a normal (zero area, or an area that over- or underflows) can be
-        // neither hit nor shaded: drop it, and count it for the statistics.
+        // A triangle without a normal (zero area, or a cross product of its edges that over-
+        // or underflows) can be neither hit nor shaded: drop it, and count it for the
+        // statistics. The normal is found by unit_vector(), not normalize(): the square of a
+        // cross product of 1e160 would overflow, and drop every triangle larger than 1e77.
         const Vec3 n = cross(tri[1] - tri[0], tri[2] - tri[0]);
-        const double area2 = length(n);
-        if (!(area2 > 0) || !std::isfinite(area2) || !is_finite(n / area2)) {
+        const double largest = max_component(abs(n));
+        if (!(largest > 0) || !std::isfinite(largest) || !is_finite(unit_vector(n))) {
             ++dropped_;
             return;
         }
@@ -177,10 +180,19 @@ class WorldBuilder {
     void build_bvh() {
         WorldData& d = *d_;
         std::vector<std::uint32_t> anchor_of(object_bounds_.size(), kNoAnchor);
+        // Per object: its anchor, the power of two its blocks are in units of, and its reach
+        // (half its box's diagonal, rounded up: no vertex lies farther from the anchor).
+        std::vector<float> reach_of(object_bounds_.size(), 0.0f);
+        std::vector<int> exponent_of(object_bounds_.size(), 0);
         for (std::size_t o = 0; o < object_bounds_.size(); ++o) {
             if (object_bounds_[o].empty()) continue;
             anchor_of[o] = static_cast<std::uint32_t>(d.anchors.size());
             d.anchors.push_back(object_bounds_[o].centroid());
+            const Vec3 half = object_bounds_[o].diagonal() * 0.5;
+            const double largest = max_component(half);  // > 0: a kept triangle has an area
+            const double reach = length(half / largest) * largest;  // no overflow, no underflow
+            std::frexp(reach, &exponent_of[o]);                     // reach < 2^exponent
+            reach_of[o] = float_up(next_up(std::ldexp(reach, -exponent_of[o])));
         }
         std::vector<bool> grouped(kinds_.size());
         for (std::size_t i = 0; i < kinds_.size(); ++i)
@@ -221,7 +233,10 @@ class WorldBuilder {
                 const std::uint32_t object = triangles_[leaf_triangles[k]].info.object;
                 Triangle4 block{};
                 block.anchor = anchor_of[object];
+                block.reach = reach_of[object];
+                block.exponent = exponent_of[object];
                 const Vec3 anchor = d.anchors[block.anchor];
+                const double inv_unit = block_unit(-block.exponent);  // exact scaling
                 const auto index = static_cast<std::uint32_t>(d.triangle_blocks.size());
                 int lane = 0;
                 for (; lane < 4 && k < leaf_triangles.size() &&
@@ -230,7 +245,8 @@ class WorldBuilder {
                     PendingTriangle& t = triangles_[leaf_triangles[k]];
                     for (int v = 0; v < 3; ++v) {
                         for (int a = 0; a < 3; ++a) {
-                            block.v[v][a][lane] = static_cast<float>(t.vertices[v][a] - anchor[a]);
+                            block.v[v][a][lane] =
+                                static_cast<float>((t.vertices[v][a] - anchor[a]) * inv_unit);
                         }
                     }
                     t.info.slot = 4 * index + static_cast<std::uint32_t>(lane);

@@ -213,11 +213,12 @@ TEST(Bvh, ClosestHitEqualsBruteForce) {
         for (const PrimRef ref : w.items) {
             if (ref.kind() == PrimKind::triangle) {
                 const Triangle4& b = w.triangle_blocks[ref.index()];
-                float o[3], t[4], b1[4], b2[4];
-                local_origin(r.origin, w.anchors[b.anchor], o);
+                float t[4], b1[4], b2[4];
+                LeafRay leaf_ray(r);  // the block's own units and local origin
+                const float* o = leaf_ray.local_origin(w, b);
                 const int mask = intersect4(b, o, shear, INFINITY, t, b1, b2);
                 for (int l = 0; l < 4; ++l) {
-                    if (mask & (1 << l)) best = std::min(best, static_cast<double>(t[l]));
+                    if (mask & (1 << l)) best = std::min(best, leaf_ray.to_ray(t[l]));
                 }
             } else {
                 double t0, t1;

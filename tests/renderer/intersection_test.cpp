@@ -38,7 +38,7 @@ bool hits_triangle(const TriangleShape& tri, const Ray& r, TriangleHit* out = nu
             block.v[k][a][0] = static_cast<float>((*v[k])[a]);
     }
     float o[3], t[4], b1[4], b2[4];
-    local_origin(r.origin, {0, 0, 0}, o);
+    local_origin(r.origin, {0, 0, 0}, 1.0, o);
     const bool hit = intersect4(block, o, ShearRay(r.dir), INFINITY, t, b1, b2) & 1;
     if (out && hit) *out = {t[0], 1.0 - b1[0] - b2[0], b1[0], b2[0]};
     return hit;
