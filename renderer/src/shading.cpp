@@ -8,6 +8,7 @@
 #include "pattern.h"
 #include "portable_math.h"
 #include "sampler.h"
+#include "terminator.h"
 
 namespace tessera::detail {
 namespace {
@@ -93,6 +94,11 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
                      const Color& c, std::uint64_t key) {
     Color sum;
     const SamplerKind sampler = world_.settings.sampler;
+    // Shadow rays of a smooth-shaded triangle leave the smooth surface its vertex normals
+    // describe, not the flat triangle: from the flat one, a light the shading normal still
+    // faces is hidden by the neighbouring triangles near the terminator (terminator.h). The
+    // shading itself stays at s.point; elsewhere `from` is s.
+    const Surface from = shadow_surface(world_, s, view);
     for (std::size_t li = 0; li < world_.lights.size(); ++li) {
         const LightSource& light = world_.lights[li];
         if (light.area) {
@@ -113,7 +119,7 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
             const Vec3 l = to_light / distance;
             const double n_dot_l = dot(n, l);
             if (n_dot_l <= 0) continue;  // the light is behind the surface: no shadow ray
-            const Vec3 origin = offset_origin(s, l);
+            const Vec3 origin = offset_origin(from, l);
             shadow_rays_[count] = {origin, l};
             shadow_tmax_[count] = length(target - origin);
             shadow_n_dot_l_[count] = n_dot_l;
