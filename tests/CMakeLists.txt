@@ -17,6 +17,8 @@ add_executable(renderer_tests
     renderer/scenes_test.cpp
     renderer/shading_test.cpp
     renderer/spd_test.cpp
+    renderer/stability_test.cpp
+    renderer/terminator_test.cpp
     renderer/tiles_test.cpp
     renderer/validate_test.cpp
     renderer/world_test.cpp
