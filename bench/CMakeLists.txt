@@ -12,6 +12,19 @@ if(TESSERA_BUILD_TESTS)
                      ${PROJECT_SOURCE_DIR}/scenes/whitted.json ${PROJECT_SOURCE_DIR}/scenes/soft-shadows.json)
 endif()
 
+# The torture suite of the textbook methods against Tessera's (docs/charts/stability.*): it
+# shares the naive references and the measurements with tests/renderer/stability_test.cpp.
+add_executable(stability stability.cpp)
+target_include_directories(stability PRIVATE ${PROJECT_SOURCE_DIR}/renderer/src
+                           ${PROJECT_SOURCE_DIR}/tests/renderer/naive)
+target_link_libraries(stability PRIVATE tessera::renderer tessera_warnings tessera_fp)
+target_compile_definitions(stability PRIVATE TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+                           TESSERA_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+if(TESSERA_BUILD_TESTS)
+    add_test(NAME bench_stability_runs
+             COMMAND stability --quick --csv ${CMAKE_BINARY_DIR}/stability-quick.csv)
+endif()
+
 # The Embree comparison links Embree; nothing else does (the renderer never depends on it).
 find_package(embree 3 QUIET)
 if(embree_FOUND)
