@@ -176,7 +176,8 @@ inline FarSphere far_sphere(double distance, int side) {
         detail::Hit hit;
         const bool ours_hit = detail::closest_hit(w, r, hit);
         naive.add(naive_hit != e.hit);
-        ours.add(ours_hit != e.hit);
+        // A NaN t would slip through the error maxima below (max(x, NaN) is x): count it.
+        ours.add(ours_hit != e.hit || (ours_hit && !std::isfinite(hit.t)));
         if (!e.hit) return;
         if (naive_hit) {
             const double t = t0 > 0 ? t0 : t1;
@@ -253,7 +254,8 @@ inline FarMesh far_mesh(double distance, int levels, int side) {
             const bool exact =
                 mesh_hit(r.origin + (dot(center - r.origin, r.dir) - 3) * r.dir, r.dir);
             detail::Hit hit;
-            out.tessera_pixels.add(detail::closest_hit(w, r, hit) != exact);
+            const bool ours = detail::closest_hit(w, r, hit);
+            out.tessera_pixels.add(ours != exact || (ours && !std::isfinite(hit.t)));
             out.naive_pixels.add(mesh_hit(r.origin, r.dir) != exact);
         }
     }
@@ -408,7 +410,7 @@ inline LeakCase leak_case(int levels, double translation, std::uint64_t rays, in
         }
         const detail::Ray ray{eye, normalize(target - eye)};
         detail::Hit hit;
-        out.tessera.add(!detail::closest_hit(w, ray, hit));
+        out.tessera.add(!detail::closest_hit(w, ray, hit) || !std::isfinite(hit.t));
         const naive::V3<double> d_d = naive::to_v3<double>(ray.dir);
         const naive::V3<float> d_f = naive::to_v3<float>(ray.dir);
         bool hit_d = false, hit_f = false;
@@ -505,7 +507,8 @@ inline BarycentricCase barycentric_case(double scale, int triangles, std::uint64
                 (detail::intersect4(block, o, detail::ShearRay(d), INFINITY, ts, b1, b2) & 1) != 0;
             if (inside) {
                 out.tutorial_missed.add(!tutorial);
-                out.tessera_missed.add(!ours);
+                out.tessera_missed.add(!ours || !std::isfinite(ts[0]) || !std::isfinite(b1[0]) ||
+                                       !std::isfinite(b2[0]));
             } else {
                 out.tutorial_false.add(tutorial);
                 out.tessera_false.add(ours);
