@@ -217,8 +217,10 @@ void terminator(Results& r, bool quick) {
               c.flat);
         r.add(mode, "triangles of the sphere", "Tessera (from the smooth surface)", triangles,
               c.smooth);
-        r.add("6. terminator as rendered (lit pixels drawn black)", "triangles of the sphere",
-              "Tessera render()", triangles,
+        const std::string rendered = "6. terminator as rendered (lit pixels drawn black)";
+        r.add(rendered, "triangles of the sphere", "shadow rays from the flat triangle", triangles,
+              rendered_terminator_artefacts(levels, quick ? 32 : 256, true));
+        r.add(rendered, "triangles of the sphere", "Tessera render()", triangles,
               rendered_terminator_artefacts(levels, quick ? 32 : 256));
     }
 }

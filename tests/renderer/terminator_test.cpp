@@ -126,11 +126,21 @@ TEST(Terminator, LiftedShadowOriginsRemoveIt) {
     }
 }
 
-// Tracer::direct() starts its shadow rays from shadow_surface() (terminator.h): the renderer
-// itself draws no artefact, on the coarsest sphere as on finer ones.
+// The same shading model with shadow rays from the flat triangles draws the artefact...
+TEST(Terminator, FlatShadowOriginsDrawTheArtefact) {
+    for (int levels : {0, 1, 2}) {
+        const testing::Count c = testing::rendered_terminator_artefacts(levels, 64, true);
+        EXPECT_GT(c.rate(), 0.01) << levels << ": " << c.failures << " of " << c.trials;
+    }
+}
+
+// ...and Tracer::direct(), which starts them from shadow_surface() (terminator.h), draws
+// none, on the coarsest sphere as on finer ones.
 TEST(Terminator, RendererDrawsNoTerminatorArtefact) {
     for (int levels : {0, 1, 2, 3}) {
-        EXPECT_EQ(testing::rendered_terminator_artefacts(levels, 64).failures, 0u) << levels;
+        const testing::Count c = testing::rendered_terminator_artefacts(levels, 64);
+        EXPECT_EQ(c.failures, 0u) << levels;
+        EXPECT_GT(c.trials, 500u);
     }
 }
 

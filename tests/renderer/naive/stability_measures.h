@@ -863,8 +863,9 @@ inline TerminatorCase terminator_case(int levels, int side) {
 // The artefact as render() draws it: the icosphere alone, white and diffuse, no ambient
 // light, one point light; a pixel whose shading normal faces the light (N_shading . L above
 // 1e-3) but which the renderer draws black was shadowed by the mesh itself. Counts what the
-// renderer's Tracer does, whichever shadow origin it uses.
-inline Count rendered_terminator_artefacts(int levels, int side) {
+// renderer's Tracer does (render()), or with `flat_shadow_origins` the same shading model
+// with its shadow rays leaving the flat triangles, as the textbook does (OffsetTracer).
+inline Count rendered_terminator_artefacts(int levels, int side, bool flat_shadow_origins = false) {
     Scene s;
     s.image = {side, side};
     s.camera.position = {0.3, 0.2, -4};
@@ -876,8 +877,9 @@ inline Count rendered_terminator_artefacts(int levels, int side) {
     const World world(s);
     RenderOptions o;
     o.threads = 1;
-    const Image image = render(world, o).image;
     const detail::WorldData& w = world.data();
+    const Image image = flat_shadow_origins ? OffsetTracer(w, tessera_offsets(), false).render()
+                                            : render(world, o).image;
     Count c;
     for (int y = 0; y < side; ++y) {
         for (int x = 0; x < side; ++x) {
