@@ -19,6 +19,7 @@ add_library(tessera_server STATIC
     ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
     access_log.cpp
     api_error.cpp
+    bounded_server.cpp
     charts.cpp
     connection_probe.cpp
     events.cpp

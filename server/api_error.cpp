@@ -70,6 +70,18 @@ ApiError render_timeout(int limit_s) {
                     " s: over the limit of --render-timeout-s " + std::to_string(limit_s));
 }
 
+ApiError request_timeout(int limit_s) {
+    return make(408, "request_timeout",
+                "the request did not arrive within " + std::to_string(limit_s) +
+                    " s (--request-timeout-s " + std::to_string(limit_s) + ")");
+}
+
+ApiError headers_too_large(std::size_t limit_bytes) {
+    return make(431, "headers_too_large",
+                "the request line and headers are over the limit of " +
+                    std::to_string(limit_bytes) + " bytes");
+}
+
 ApiError busy(int retry_after_s) {
     ApiError e = make(503, "busy",
                       "every render slot and queue place is taken; retry after " +

@@ -38,6 +38,10 @@ ApiError body_too_large(std::uint64_t size, std::uint64_t limit);
 // A request over one of the limits; the message names the limit and its value.
 ApiError over_limit(std::string message, std::string path = {});
 ApiError render_timeout(int limit_s);
+// The request (headers and body) did not arrive within --request-timeout-s: a slow client.
+ApiError request_timeout(int limit_s);
+// The request line and headers passed their limit of bytes.
+ApiError headers_too_large(std::size_t limit_bytes);
 ApiError busy(int retry_after_s);                         // every render slot and queue place taken
 ApiError too_many_streams(int limit, int retry_after_s);  // --max-streams event streams open
 ApiError draining(int retry_after_s);                     // shutting down: no new work

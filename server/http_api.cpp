@@ -1,6 +1,7 @@
 #include "http_api.h"
 
 #include <httplib.h>
+#include <malloc.h>
 
 #include <atomic>
 #include <cerrno>
@@ -11,11 +12,13 @@
 #include <thread>
 
 #include "api_error.h"
+#include "bounded_server.h"
 #include "connection_probe.h"
 #include "events.h"
 #include "job_json.h"
 #include "jobs.h"
 #include "metrics.h"
+#include "parse_budget.h"
 #include "request_checks.h"
 #include "web_assets.h"
 
@@ -46,6 +49,11 @@ constexpr std::chrono::seconds kAnswerGrace{5};
 constexpr std::chrono::seconds kCancelGrace{10};
 constexpr std::chrono::seconds kResultGrace{1};
 constexpr int kStreamRetryAfterS = 1;
+// How long a body may wait for its share of the parse budget (a largest body takes about 9 s
+// to read into a scene on this project's machine) before it is refused 503.
+constexpr std::chrono::seconds kParseWait{30};
+// Bodies from this size on give the memory of their parse back to the system at once.
+constexpr std::size_t kTrimAfterBytes = 1 << 20;
 
 // ---- Routes ----
 
@@ -171,7 +179,8 @@ struct HttpApi::Impl {
           log(std::move(sink)),
           jobs(JobSettings{options.max_concurrent, options.max_queue, options.threads,
                            options.render_timeout_s, options.max_jobs, options.job_ttl_s},
-               metrics) {
+               metrics),
+          http(RequestBounds{std::chrono::seconds(options.request_timeout_s)}) {
         configure();
         add_routes();
     }
@@ -206,10 +215,11 @@ struct HttpApi::Impl {
     AccessLog log;
     Metrics metrics;
     JobManager jobs;
-    std::atomic<int> streams{0};        // event streams open
+    mutable ParseBudget parse_budget{options.limits.max_body_bytes};  // bodies parsed at once
+    std::atomic<int> streams{0};                                      // event streams open
     std::atomic<int> open_requests{0};  // requests between their headers and the logger
     std::atomic<bool> draining{false};
-    httplib::Server http;
+    BoundedServer http;
     std::thread listener;
     std::once_flag stopped;
 };
@@ -260,10 +270,18 @@ void HttpApi::Impl::configure() {
     // get the same error body as ours. Always "Handled", even when a handler wrote the body,
     // because only then does this version compute the answer's Content-Length.
     http.set_error_handler(
-        httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
-            if (res.body.empty() && !res.content_provider_) {
+        httplib::Server::HandlerWithResponse([this](const Request& req, Response& res) {
+            // A request that broke the bounds of BoundedServer fails its read, which this
+            // version answers 400: say what happened, and end the connection.
+            const bool broken = BoundedServer::timed_out() || BoundedServer::headers_too_large();
+            if (BoundedServer::timed_out()) {
+                write_error(res, request_timeout(options.request_timeout_s));
+            } else if (BoundedServer::headers_too_large()) {
+                write_error(res, server::headers_too_large(http.bounds().header_bytes));
+            } else if (res.body.empty() && !res.content_provider_) {
                 write_error(res, library_status(res.status));
             }
+            if (broken) res.set_header("Connection", "close");
             // A refusal before the body was read ends the connection (see the logger).
             if (has_body(req) && !t_trace.body_read && !res.has_header("Connection")) {
                 res.set_header("Connection", "close");
@@ -301,6 +319,7 @@ void HttpApi::Impl::configure() {
 }
 
 void HttpApi::Impl::open_trace() {
+    BoundedServer::headers_done();
     if (t_trace.open) return;  // Expect: 100-continue opened it already
     t_trace = RequestTrace{true, Clock::now(), 0};
     ++open_requests;
@@ -316,7 +335,14 @@ std::optional<ApiError> HttpApi::Impl::precheck(const Request& req) const {
                                             options.limits.max_body_bytes)) {
         return refused;
     }
-    if (route->renders) return jobs.admission();
+    if (route->renders) {
+        if (auto refused = check_query_text(req.target)) return refused;
+        if (auto refused = check_codings(req.get_header_value("Content-Encoding"),
+                                         req.get_header_value("Transfer-Encoding"))) {
+            return refused;
+        }
+        return jobs.admission();
+    }
     return std::nullopt;
 }
 
@@ -363,7 +389,7 @@ namespace {
 // The body, read up to the limit. A request without Content-Length or chunked encoding has
 // no body (RFC 9112); this version would otherwise wait for the connection to close.
 Expected<std::string, ApiError> read_body(const Request& req, const ContentReader& reader,
-                                          std::uint64_t limit) {
+                                          std::uint64_t limit, int timeout_s) {
     if (req.is_multipart_form_data()) {
         return Unexpected{bad_request(
             "multipart/form-data bodies are not taken: send the scene itself as the body "
@@ -395,6 +421,7 @@ Expected<std::string, ApiError> read_body(const Request& req, const ContentReade
         return true;
     });
     if (over) return Unexpected{body_too_large(0, limit)};
+    if (!ok && BoundedServer::timed_out()) return Unexpected{request_timeout(timeout_s)};
     if (!ok) return Unexpected{bad_request("the body could not be read to its end")};
     t_trace.body_read = true;
     return body;
@@ -436,10 +463,21 @@ Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(
     const Request& req, const ContentReader& reader) const {
     auto query = parse_render_query(req.params);
     if (!query) return Unexpected{query.error()};
-    auto body = read_body(req, reader, options.limits.max_body_bytes);
+    auto body = read_body(req, reader, options.limits.max_body_bytes, options.request_timeout_s);
     if (!body) return Unexpected{body.error()};
-    return check_render_request(std::move(query).value(), *body,
-                                req.get_header_value("Content-Type"), options.limits);
+    const ParseBudget::Share share = parse_budget.take(body->size(), kParseWait);
+    if (!share) {
+        ApiError refused = busy(1);
+        refused.message = "too many large scenes are being read at once; retry after 1 s";
+        return Unexpected{refused};
+    }
+    auto checked = check_render_request(std::move(query).value(), *body,
+                                        req.get_header_value("Content-Type"), options.limits);
+    // The JSON tree is freed by now, but glibc keeps the pages of its many small blocks in
+    // this thread's arena: without a trim, every worker that once read a large scene would
+    // keep that peak resident, and the budget would bound nothing.
+    if (body->size() >= kTrimAfterBytes) ::malloc_trim(0);
+    return checked;
 }
 
 void HttpApi::Impl::render(const Request& req, Response& res, const ContentReader& reader) {

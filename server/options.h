@@ -34,6 +34,7 @@ struct ServerOptions {
     int max_queue = 64;      // renders accepted but waiting for a free slot
     int max_streams = 16;    // event streams open at once (each holds an HTTP worker)
     int render_timeout_s = 600;
+    int request_timeout_s = 60;  // a request's headers and body must arrive within this
     int drain_timeout_s = 30;
     int max_jobs = 100;        // finished jobs kept for GET; the oldest is forgotten first
     int job_ttl_s = 600;       // a finished job is forgotten this long after it finished

@@ -84,6 +84,48 @@ Expected<RenderQuery, ApiError> parse_render_query(const QueryParams& params) {
     return query;
 }
 
+std::optional<ApiError> check_query_text(std::string_view target) {
+    const std::size_t mark = target.find('?');
+    if (mark == std::string_view::npos) return std::nullopt;
+    std::string_view query = target.substr(mark + 1);
+    std::vector<std::string_view> keys;
+    while (true) {
+        const std::size_t amp = std::min(query.find('&'), query.size());
+        const std::string_view part = query.substr(0, amp);
+        const std::string_view key = part.substr(0, part.find('='));
+        if (key.empty()) {
+            return bad_request("the query has an empty parameter ('" + std::string(part) +
+                               "'): remove the stray '&' or '='");
+        }
+        if (std::find(keys.begin(), keys.end(), key) != keys.end()) {
+            return bad_request(std::string(key) + " given twice");
+        }
+        keys.push_back(key);
+        if (amp == query.size()) break;
+        query.remove_prefix(amp + 1);
+    }
+    return std::nullopt;
+}
+
+std::optional<ApiError> check_codings(std::string_view content_encoding,
+                                      std::string_view transfer_encoding) {
+    if (!content_encoding.empty() && content_encoding != "identity" && content_encoding != "gzip" &&
+        content_encoding != "deflate" && content_encoding != "br") {
+        ApiError e = library_status(415);
+        e.message = "Content-Encoding: " + std::string(content_encoding) +
+                    ": not supported (gzip, deflate, br or none)";
+        return e;
+    }
+    std::string transfer(transfer_encoding);
+    std::transform(transfer.begin(), transfer.end(), transfer.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (!transfer.empty() && transfer != "chunked") {
+        return bad_request("Transfer-Encoding: " + std::string(transfer_encoding) +
+                           ": only chunked is taken");
+    }
+    return std::nullopt;
+}
+
 std::optional<ApiError> check_content_length(std::string_view content_length,
                                              std::uint64_t max_body_bytes) {
     if (content_length.empty()) return std::nullopt;

@@ -33,6 +33,18 @@ using QueryParams = std::multimap<std::string, std::string>;
 // so that nothing a client writes is ignored silently.
 Expected<RenderQuery, ApiError> parse_render_query(const QueryParams& params);
 
+// The query as written in the request target (`/v1/render?format=png`): cpp-httplib drops a
+// repeated identical `key=value` and empty parameters before parse_render_query sees them, so
+// those are refused here, from the text.
+std::optional<ApiError> check_query_text(std::string_view target);
+
+// The codings of a body to render: cpp-httplib decodes gzip, deflate and br, and hands any
+// other Content-Encoding over undecoded as if it were none, so those are refused (415); and it
+// reads as chunked only the Transfer-Encoding "chunked" (else the body until the connection
+// closes), so any other is refused (400).
+std::optional<ApiError> check_codings(std::string_view content_encoding,
+                                      std::string_view transfer_encoding);
+
 // The body's declared size against the limit, before a byte of it is read: `content_length`
 // is the header's text ("" when absent).
 std::optional<ApiError> check_content_length(std::string_view content_length,

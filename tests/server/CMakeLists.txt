@@ -7,6 +7,7 @@ add_executable(server_tests
     jobs_test.cpp
     metrics_test.cpp
     options_test.cpp
+    parse_budget_test.cpp
     render_pool_test.cpp
     request_checks_test.cpp
     test_server.cpp)
@@ -20,3 +21,11 @@ add_test(NAME server_process
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/server_process_test.py
                  $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
 set_tests_properties(server_process PROPERTIES TIMEOUT 180)
+
+# A corpus of thousands of hostile requests over real HTTP against the real program: every
+# answer a 4xx with the error body (or a 2xx where the request is valid), no 5xx, no crash,
+# each within a bound, peak memory within a bound; summary by category on stdout.
+add_test(NAME hostile_http
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_http_test.py
+                 $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
+set_tests_properties(hostile_http PROPERTIES TIMEOUT 300)

@@ -633,6 +633,58 @@ TEST(HttpApi, NoInputGetsA500) {
     }
 }
 
+// Bounds cpp-httplib does not keep by itself (server/bounded_server.h).
+TEST(HttpApi, ARequestThatDoesNotArriveInTimeIs408) {
+    ServerOptions o = test_options();
+    o.request_timeout_s = 1;
+    TestServer server(o);
+    // Headers that never end, a body that never comes, and a request line that never ends
+    // (where cpp-httplib gives no answer of its own): each is cut off at the limit.
+    for (const std::string& partial :
+         {std::string("GET /healthz HTTP/1.1\r\nHost: t\r\nX-A: 1\r\n"),
+          std::string("POST /v1/render HTTP/1.1\r\nHost: t\r\nContent-Length: 100\r\n\r\n{"),
+          std::string("GET /healthz?aaaa")}) {
+        const std::string answer = raw_exchange(server.port(), partial, std::chrono::seconds(20));
+        EXPECT_EQ(answer.rfind("HTTP/1.1 408", 0), 0u) << partial << " -> " << answer;
+        EXPECT_NE(answer.find("\"request_timeout\""), std::string::npos) << answer;
+        EXPECT_NE(answer.find("--request-timeout-s 1"), std::string::npos) << answer;
+        EXPECT_NE(answer.find("Connection: close"), std::string::npos) << answer;
+    }
+}
+
+TEST(HttpApi, HeadersWithoutEndAre431) {
+    TestServer server;
+    std::string request = "GET /healthz HTTP/1.1\r\nHost: t\r\n";
+    while (request.size() < (100 << 10))
+        request += "X-Pad: " + std::string(1000, 'a') + "\r\n";
+    for (const std::string& sent :
+         {request + "\r\n", "GET /" + std::string(100 << 10, 'a') + " HTTP/1.1\r\n\r\n"}) {
+        const std::string answer = raw_exchange(server.port(), sent);
+        EXPECT_EQ(answer.rfind("HTTP/1.1 431", 0), 0u) << answer.substr(0, 300);
+        EXPECT_NE(answer.find("\"headers_too_large\""), std::string::npos) << answer;
+    }
+    // The server goes on answering.
+    auto res = server.client().Get("/healthz");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 200);
+}
+
+TEST(HttpApi, RepeatedParametersAndUndecodedCodingsAreRefused) {
+    TestServer server;
+    const std::string scene = sphere_scene(4, 4);
+    for (const char* query : {"?format=png&format=png", "?region=0,0,1,1&region=0,0,1,1", "?&"}) {
+        auto res = server.client().Post((std::string("/v1/render") + query).c_str(), scene,
+                                        "application/json");
+        ASSERT_TRUE(res);
+        EXPECT_EQ(res->status, 400) << query;
+    }
+    auto res = server.client().Post("/v1/render", {{"Content-Encoding", "compress"}}, scene,
+                                    "application/json");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 415);
+    EXPECT_EQ(error_of(res)["code"], "unsupported_encoding");
+}
+
 // ---- A client that goes away ----
 
 TEST(HttpApi, ARenderStopsWhenItsClientDisconnects) {

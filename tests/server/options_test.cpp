@@ -52,6 +52,7 @@ TEST(ServerOptions, DefaultsAreTheSpecs) {
               static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     EXPECT_EQ(o.max_queue, 64);
     EXPECT_EQ(o.render_timeout_s, 600);
+    EXPECT_EQ(o.request_timeout_s, 60);
     EXPECT_EQ(o.drain_timeout_s, 30);
     EXPECT_EQ(o.max_streams, 16);
     EXPECT_EQ(o.max_jobs, 100);
@@ -75,7 +76,8 @@ TEST(ServerOptions, EveryFlag) {
                                      "0",           "--max-jobs",
                                      "12",          "--job-ttl-s",
                                      "13",          "--examples-dir",
-                                     "/x"});
+                                     "/x",          "--request-timeout-s",
+                                     "14"});
     EXPECT_EQ(o.host, "0.0.0.0");
     EXPECT_EQ(o.port, 9000);
     EXPECT_EQ(o.threads, 3);
@@ -92,6 +94,7 @@ TEST(ServerOptions, EveryFlag) {
     EXPECT_EQ(o.max_jobs, 12);
     EXPECT_EQ(o.job_ttl_s, 13);
     EXPECT_EQ(o.examples_dir, "/x");
+    EXPECT_EQ(o.request_timeout_s, 14);
 }
 
 TEST(ServerOptions, EnvironmentFallbacksAndTheFlagWins) {

@@ -128,5 +128,40 @@ TEST(RequestChecks, SceneKindByContentTypeElseSniffed) {
     EXPECT_EQ(parse_scene_body("{\"objects\": []}", "text/x-nff").error().status, 400);
 }
 
+// cpp-httplib drops a repeated identical key=value and empty parameters before the handler
+// sees its parameters, so the text of the query is checked as well.
+TEST(RequestChecks, QueryTextRefusesRepeatsAndEmptyParameters) {
+    EXPECT_FALSE(check_query_text("/v1/render"));
+    EXPECT_FALSE(check_query_text("/v1/render?format=png&region=0,0,1,1"));
+    for (const char* target :
+         {"/v1/render?region=0,0,1,1&region=0,0,1,1", "/v1/render?format=png&format=png",
+          "/v1/render?&&&", "/v1/render?=", "/v1/render?", "/v1/render?format=png&"}) {
+        const auto refused = check_query_text(target);
+        ASSERT_TRUE(refused) << target;
+        EXPECT_EQ(refused->status, 400) << target;
+        EXPECT_EQ(refused->code, "bad_request");
+    }
+    EXPECT_EQ(check_query_text("/v1/render?format=png&format=png")->message, "format given twice");
+}
+
+// Codings cpp-httplib would pass on undecoded (as if there were none) are refused.
+TEST(RequestChecks, OnlyTheCodingsThatAreDecodedAreTaken) {
+    for (const char* encoding : {"", "identity", "gzip", "deflate", "br"})
+        EXPECT_FALSE(check_codings(encoding, "")) << encoding;
+    for (const char* encoding : {"compress", "x-bogus", "gzip, gzip", "GZIP", "x-gzip"}) {
+        const auto refused = check_codings(encoding, "");
+        ASSERT_TRUE(refused) << encoding;
+        EXPECT_EQ(refused->status, 415);
+        EXPECT_EQ(refused->code, "unsupported_encoding");
+    }
+    EXPECT_FALSE(check_codings("", "chunked"));
+    EXPECT_FALSE(check_codings("", "Chunked"));
+    for (const char* transfer : {"gzip, chunked", "xchunked", "chunked;x", "identity"}) {
+        const auto refused = check_codings("", transfer);
+        ASSERT_TRUE(refused) << transfer;
+        EXPECT_EQ(refused->status, 400);
+    }
+}
+
 }  // namespace
 }  // namespace tessera::server
