@@ -49,6 +49,15 @@ OutputFile::OutputFile(std::string path) : path_(std::move(path)) {
     if (::stat(path_.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
         throw OutputError(cannot_write(path_, EISDIR));
     }
+    if (::stat(path_.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+        // A device or a pipe (/dev/null, /dev/full, a FIFO) is written in place: there is no
+        // file to leave half-written, and renaming a temporary onto it would replace the
+        // device node itself (as root) or fail beside it (/dev is not writable for users).
+        fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY);
+        if (fd_ < 0) throw OutputError(cannot_write(path_, errno));
+        in_place_ = true;
+        return;
+    }
     const std::size_t slash = path_.rfind('/');
     const std::string dir = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
     const std::string name = slash == std::string::npos ? path_ : path_.substr(slash + 1);
@@ -75,6 +84,15 @@ void OutputFile::commit(std::span<const std::uint8_t> bytes) {
             throw OutputError("cannot write to standard output: " +
                               std::string(std::strerror(errno)));
         }
+        return;
+    }
+    if (in_place_) {
+        const bool written = write_all(fd_, bytes);
+        const int error = errno;
+        const int closed = ::close(fd_);
+        fd_ = -1;
+        if (!written || closed != 0)
+            throw OutputError(cannot_write(path_, written ? errno : error));
         return;
     }
     if (temp_path_.empty()) throw OutputError(cannot_write(path_, EBADF));

@@ -2,7 +2,7 @@
 // the target's directory (".NAME.tmp-XXXXXX"), which is renamed onto the target only once
 // everything is written and flushed; a failed, cancelled or interrupted render removes it
 // (a killed process leaves only that hidden temporary, never a partial NAME). "-" is
-// standard output, written as it is.
+// standard output, written as it is; so is a path that names a device or a pipe.
 #pragma once
 
 #include <cstdint>
@@ -41,6 +41,7 @@ class OutputFile {
     std::string path_;
     std::string temp_path_;  // empty for standard output, or once committed or discarded
     int fd_ = -1;
+    bool in_place_ = false;  // a device or a pipe, written directly
 };
 
 }  // namespace tessera::client

@@ -8,7 +8,7 @@ set -euo pipefail
 : "${SCENES:?set SCENES to the scenes directory}"
 
 T="$(mktemp -d)"
-trap 'rm -rf "$T"' EXIT
+trap 'umount "$T/small" 2>/dev/null; rm -rf "$T"' EXIT
 
 fail() {
     echo "FAIL: $*" >&2
@@ -193,6 +193,47 @@ if [[ "$(id -u)" != 0 ]]; then  # root writes anywhere
 fi
 no_temporaries_in "$T"
 no_temporaries_in "$T/out"
+
+check "a full disk exits 1, says so, and leaves nothing behind"
+# A full device (/dev/full's numbers): written in place, as any device or pipe; a temporary
+# renamed onto it would replace the node itself (as root).
+if [[ "$(id -u)" == 0 ]] && mknod "$T/full" c 1 7 2>/dev/null; then
+    run 1 render "$MINIMAL" -o "$T/full"
+    stderr_has "cannot write $T/full: No space left on device"
+    [[ -c "$T/full" ]] || fail "the device node was replaced"
+    rm -f "$T/full"
+else
+    echo "  (skipped /dev/full: mknod needs root)"
+fi
+# A real file system that fills up (a 64 KiB tmpfs; mounting needs root), and one mounted
+# read-only (which even root cannot write): the temporary is removed, no image is left.
+mkdir "$T/small"
+if [[ "$(id -u)" == 0 ]] && mount -t tmpfs -o size=64k tmpfs "$T/small" 2>/dev/null; then
+    run 1 render "$MINIMAL" --format pfm -o "$T/small/x.pfm"  # 3.6 MB of floats
+    stderr_has "cannot write $T/small/x.pfm: No space left on device"
+    left="$(ls -A "$T/small")"
+    umount "$T/small"
+    [[ -z "$left" ]] || fail "files left on the full file system: $left"
+    mount -t tmpfs -o ro,size=64k tmpfs "$T/small"
+    run 1 render "$MINIMAL" -o "$T/small/x.png"
+    umount "$T/small"
+    stderr_has "cannot write $T/small/x.png: Read-only file system"
+else
+    echo "  (skipped the full and read-only file systems: mount needs root)"
+fi
+
+check "a pipe as the output gets the image, in place"
+mkfifo "$T/pipe"
+(cat "$T/pipe" >"$T/from-pipe.png") &
+reader=$!
+run 0 render "$MINIMAL" -o "$T/pipe"
+if [[ ! -p "$T/pipe" ]]; then
+    kill "$reader"  # it still waits for a writer that never came
+    fail "the pipe was replaced by a file"
+fi
+wait "$reader"
+png_info "$T/from-pipe.png" >/dev/null || fail "no PNG came through the pipe"
+rm -f "$T/pipe" "$T/from-pipe.png"
 
 check "SIGTERM during a render stops it, leaves no output and no temporary"
 # Far too slow to finish: it is killed once its temporary file shows that rendering began.
