@@ -29,3 +29,15 @@ add_test(NAME hostile_http
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_http_test.py
                  $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
 set_tests_properties(hostile_http PROPERTIES TIMEOUT 300)
+
+# Faults against the real program: a client gone mid-render (cancelled, slot freed), a job
+# cancelled at every state, SIGTERM with renders and jobs in flight.
+add_test(NAME server_faults
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.py $<TARGET_FILE:tessera-server>)
+set_tests_properties(server_faults PROPERTIES TIMEOUT 180)
+
+# Security properties of the real program: loopback by default, no file read from a scene,
+# the headers of every answer, the page's Content-Security-Policy.
+add_test(NAME server_security
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py $<TARGET_FILE:tessera-server>)
+set_tests_properties(server_security PROPERTIES TIMEOUT 180)
