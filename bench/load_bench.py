@@ -196,10 +196,16 @@ def main():
     parser.add_argument("--seconds", type=float, default=60)
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--threads", type=int, default=1, help="--threads of the server")
+    parser.add_argument("--max-queue", type=int,
+                        help="--max-queue of the server (default its own, 64): a small one "
+                             "overloads it, to count the 503s")
     parser.add_argument("--json", help="also write the results here")
     args = parser.parse_args()
 
-    server = Server(args.server, "--threads", str(args.threads))
+    flags = ["--threads", str(args.threads)]
+    if args.max_queue is not None:
+        flags += ["--max-queue", str(args.max_queue)]
+    server = Server(args.server, *flags)
     # One of each first, so that what is loaded once (the page, the pool) is in "before".
     warm = Client(server.port, 0, Tally())
     for kind, _ in KINDS:
