@@ -8,7 +8,7 @@ set -euo pipefail
 : "${SCENES:?set SCENES to the scenes directory}"
 
 T="$(mktemp -d)"
-trap 'umount "$T/small" 2>/dev/null; rm -rf "$T"' EXIT
+trap 'umount "$T/small" 2>/dev/null || true; rm -rf "$T"' EXIT
 
 fail() {
     echo "FAIL: $*" >&2
