@@ -37,12 +37,13 @@ REQUEST_TIMEOUT_S = 3
 MAX_BODY = 64 << 20  # the default --max-body-mb, which this server keeps
 # Peak resident memory allowed over the whole corpus (VmHWM). Reading a scene costs up to ~22
 # bytes per byte of text (a JSON tree of small arrays, then the scene: a 24 MiB body of
-# [0,0,0] peaks near 0.6 GB); the server reads one large body at a time (its parse budget),
-# so three such bodies sent at once cost one parse plus the other two scenes being built and
-# rendered (1.1 to 1.4 GB measured). Without that budget the three parse together (about
-# 2 GB), and an unbounded allocation (the 10^10-pixel image a region could ask for, headers
-# without end) reaches far more. Sanitizer builds use more memory: they may raise the limit
-# with TESSERA_HOSTILE_RSS_LIMIT_MB.
+# [0,0,0] peaks near 0.6 GB; the largest single case here, an OBJ face of 11M corners, near
+# 0.55 GB); the server reads one large body at a time (its parse budget), so five 24 MiB
+# bodies sent at once cost about one read (0.5 GB alone), with what the cases before left
+# resident and some overlap: 1.0 to 1.3 GB measured. Without that budget the five would be
+# read together (5 x 0.5 GB), and an unbounded allocation (the 10^10-pixel image a region could
+# ask for, headers without end) reaches far more. Sanitizer builds use more memory: they may
+# raise the limit with TESSERA_HOSTILE_RSS_LIMIT_MB.
 RSS_LIMIT_MB = int(os.environ.get("TESSERA_HOSTILE_RSS_LIMIT_MB", "1536"))
 
 SCENE_NAMES = ["whitted", "glass", "soft-shadows", "mesh-obj", "seed-classic", "minimal"]
@@ -326,31 +327,32 @@ giant("ambient of 1M numbers", dumps(tiny_with(ambient=[0] * 1_000_000)), {422},
 giant("vertices of 1M numbers in a triangle", dumps(tiny_with(
     objects=[{"type": "triangle", "vertices": [[0, 0, 0]] * 1_000_000}])), {422},
     code="invalid_scene")
-PARALLEL_BODY = (b'{"image":{"width":8,"height":6},"objects":[{"type":"mesh","positions":[' +
-                 b",".join([b"[0,0,0]"] * (3 << 20)) + b'],"triangles":[]}]}')
+# A triangle of 3M vertices: read whole (the JSON tree, then the vertices), then refused
+# (422: three vertices), so that nothing of it outlives its parse.
+PARALLEL_BODY = (b'{"image":{"width":8,"height":6},"objects":[{"type":"triangle","vertices":[' +
+                 b",".join([b"[0,0,0]"] * (3 << 20)) + b']}]}')
 
 
-def three_at_once(port):
-    """Three 24 MiB scenes at once: all are served, and the peak memory (checked after the
-    category) is that of about one (~0.55 GB to read one; three at once without the parse
-    budget, ~1.6 GB)."""
-    results = [None] * 3
+def five_at_once(port):
+    """Five 24 MiB scenes at once: all are read and refused, and the peak memory (checked
+    after the category) is that of reading about one."""
+    results = [None] * 5
 
     def one(i):
         results[i] = exchange(port, render(PARALLEL_BODY), bound=ANSWER_BOUND_S * 6)
 
-    threads = [threading.Thread(target=one, args=(i,)) for i in range(3)]
+    threads = [threading.Thread(target=one, args=(i,)) for i in range(5)]
     for t in threads:
         t.start()
     for t in threads:
         t.join()
     statuses = sorted(a.status if a else 0 for a, _ in results)
     worst = max(results, key=lambda r: r[1])
-    return (worst[0] if statuses == [200, 200, 200] else None), worst[1]
+    return (worst[0] if statuses == [422] * 5 else None), worst[1]
 
 
-CASES.append(Case("giant arrays", "three 24 MiB scenes of 3M positions at once", run=three_at_once,
-                  expect={200}, valid="three valid scenes; read one after another",
+CASES.append(Case("giant arrays", "five 24 MiB triangles of 3M vertices at once",
+                  run=five_at_once, expect={422}, code="invalid_scene",
                   bound=ANSWER_BOUND_S * 6))
 giant("65 MiB of blanks", b" " * (MAX_BODY + (1 << 20)), {413}, code="body_too_large")
 giant("body of exactly the limit (blanks)", b" " * MAX_BODY, {400}, code="malformed_json")
