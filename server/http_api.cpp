@@ -331,6 +331,14 @@ std::optional<ApiError> HttpApi::Impl::precheck(const Request& req) const {
     if (!allows(*route, req.method)) {
         return method_not_allowed(req.method, req.path, std::string(route->allow));
     }
+    // Two lengths, or a length and chunked, are how requests are smuggled past a proxy that
+    // reads the other one (RFC 9112 6.3): refused, whichever this server would have taken.
+    if (req.get_header_value_count("Content-Length") > 1) {
+        return bad_request("Content-Length given more than once");
+    }
+    if (req.has_header("Content-Length") && req.has_header("Transfer-Encoding")) {
+        return bad_request("both Content-Length and Transfer-Encoding: send one");
+    }
     if (auto refused = check_content_length(req.get_header_value("Content-Length"),
                                             options.limits.max_body_bytes)) {
         return refused;

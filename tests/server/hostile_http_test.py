@@ -686,9 +686,8 @@ add("bad chunked encoding", "trailer", chunked(good_chunks(SCENE)[:-2] + b"X-Tra
     expect={200, 400}, valid="trailers are HTTP/1.1 (cpp-httplib 0.11.4 refuses them)")
 add("bad chunked encoding", "100000 chunks of one byte", chunked(good_chunks(
     SCENE + b" " * (100_000 - len(SCENE)), 1)), expect={200}, valid="a valid chunked body")
-add("bad chunked encoding", "chunked and Content-Length both",
-    chunked(good_chunks(SCENE), ["Content-Length: 5"]), expect={200, 400},
-    valid="chunked wins over Content-Length (RFC 9112 6.3)")
+add("bad chunked encoding", "chunked and Content-Length both (smuggling)",
+    chunked(good_chunks(SCENE), ["Content-Length: 5"]), expect={400}, code="bad_request")
 add("bad chunked encoding", "Transfer-Encoding: xchunked",
     build("POST", "/v1/render", SCENE, ["Transfer-Encoding: xchunked"], length=False),
     expect={400}, code="bad_request")
@@ -710,10 +709,12 @@ for name, value, body, expect in CL:
     add("Content-Length mismatches", name,
         build("POST", "/v1/render", body, [f"Content-Length: {value}"], length=False),
         expect=expect)
-add("Content-Length mismatches", "two different Content-Lengths",
+add("Content-Length mismatches", "two different Content-Lengths (smuggling)",
     build("POST", "/v1/render", SCENE, [f"Content-Length: {len(SCENE)}", "Content-Length: 3"],
-          length=False), expect={200, 400},
-    valid="the first Content-Length, the right one, is taken")
+          length=False), expect={400}, code="bad_request")
+add("Content-Length mismatches", "the same Content-Length twice",
+    build("POST", "/v1/render", SCENE, [f"Content-Length: {len(SCENE)}"] * 2, length=False),
+    expect={400}, code="bad_request")
 add("Content-Length mismatches", "Content-Length longer than the body (client waits)",
     build("POST", "/v1/render", SCENE, [f"Content-Length: {len(SCENE) + 100}"], length=False),
     expect={408}, code="request_timeout", bound=REQUEST_TIMEOUT_S + ANSWER_BOUND_S)
@@ -871,6 +872,7 @@ def main():
 
     failures = []
     summary = []
+    served = {}  # category -> why each 2xx was valid -> how many
     started = time.monotonic()
     for category, cases in by_category.items():
         statuses = collections.Counter()
@@ -900,6 +902,8 @@ def main():
                 work(i)
         for case, (answer, elapsed) in zip(cases, results):
             statuses[answer.status if answer else "closed"] += 1
+            if answer and 200 <= answer.status < 300:
+                served.setdefault(category, collections.Counter())[case.valid] += 1
             slowest = max(slowest, elapsed)
             problem = check_answer(case, answer, elapsed)
             if problem:
@@ -928,6 +932,10 @@ def main():
               f"{statuses}{'  FAILED ' + str(nfail) if nfail else ''}")
     print(f"{'total':32} {total:5d}   in {time.monotonic() - started:.0f} s; "
           f"peak RSS {server.peak_rss_mb():.0f} MB (limit {RSS_LIMIT_MB} MB)")
+    print("\nserved (2xx), and why that is right:")
+    for category, reasons in served.items():
+        for reason, n in reasons.items():
+            print(f"  {category}: {n} x {reason}")
     five_hundreds = server.stderr().count(" 500 ")
     if five_hundreds:
         failures.append(f"{five_hundreds} lines of the access log have status 500")

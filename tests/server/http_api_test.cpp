@@ -669,6 +669,21 @@ TEST(HttpApi, HeadersWithoutEndAre431) {
     EXPECT_EQ(res->status, 200);
 }
 
+// Two framings of one body are how a request is smuggled past a proxy that reads the other.
+TEST(HttpApi, TwoLengthsOrALengthAndChunkedAre400) {
+    TestServer server;
+    for (const std::string& framing :
+         {std::string("Content-Length: 15\r\nContent-Length: 3\r\n"),
+          std::string("Content-Length: 15\r\nContent-Length: 15\r\n"),
+          std::string("Content-Length: 3\r\nTransfer-Encoding: chunked\r\n")}) {
+        const std::string answer =
+            raw_exchange(server.port(), "POST /v1/render HTTP/1.1\r\nHost: t\r\n" + framing +
+                                            "\r\n{\"objects\": []}");
+        EXPECT_EQ(answer.rfind("HTTP/1.1 400", 0), 0u) << framing << answer.substr(0, 300);
+        EXPECT_NE(answer.find("\"bad_request\""), std::string::npos) << answer;
+    }
+}
+
 TEST(HttpApi, RepeatedParametersAndUndecodedCodingsAreRefused) {
     TestServer server;
     const std::string scene = sphere_scene(4, 4);
