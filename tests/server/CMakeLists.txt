@@ -7,6 +7,7 @@ add_executable(server_tests
     jobs_test.cpp
     metrics_test.cpp
     options_test.cpp
+    parse_budget_test.cpp
     render_pool_test.cpp
     request_checks_test.cpp
     test_server.cpp)
@@ -23,4 +24,33 @@ add_test(NAME server_process
                  $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
 math(EXPR server_process_timeout "180 * ${TESSERA_TEST_SLOWDOWN}")
 set_tests_properties(server_process PROPERTIES TIMEOUT ${server_process_timeout}
+                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
+
+# A corpus of thousands of hostile requests over real HTTP against the real program: every
+# answer a 4xx with the error body (or a 2xx where the request is valid), no 5xx, no crash,
+# each within a bound, peak memory within a bound; summary by category on stdout.
+add_test(NAME hostile_http
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_http_test.py
+                 $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
+# Under the sanitizers memory is larger (shadow memory, quarantine) and answers slower.
+set(hostile_rss_mb 1536)
+if(TESSERA_SANITIZER)
+    set(hostile_rss_mb 6144)
+endif()
+math(EXPR hostile_timeout "300 * ${TESSERA_TEST_SLOWDOWN}")
+set_tests_properties(hostile_http PROPERTIES TIMEOUT ${hostile_timeout}
+                     ENVIRONMENT "TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN};TESSERA_HOSTILE_RSS_LIMIT_MB=${hostile_rss_mb}")
+
+# Faults against the real program: a client gone mid-render (cancelled, slot freed), a job
+# cancelled at every state, SIGTERM with renders and jobs in flight.
+add_test(NAME server_faults
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.py $<TARGET_FILE:tessera-server>)
+set_tests_properties(server_faults PROPERTIES TIMEOUT ${server_process_timeout}
+                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
+
+# Security properties of the real program: loopback by default, no file read from a scene,
+# the headers of every answer, the page's Content-Security-Policy.
+add_test(NAME server_security
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py $<TARGET_FILE:tessera-server>)
+set_tests_properties(server_security PROPERTIES TIMEOUT ${server_process_timeout}
                      ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
