@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "hash.h"
 #include "intersect.h"
@@ -13,91 +14,226 @@ namespace {
 // Label of the camera sample patterns among a pixel's keys.
 constexpr std::uint64_t kCameraPattern = 0xca3e7aull;
 
-double luminance(const Color& c) {
-    return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
-}
-
-// One pixel's running estimate: the sum of its samples and Welford's running variance of
-// their luminance.
+// One pixel's running estimate: the sum of its samples and, for adaptive sampling, the sums
+// of its samples in consecutive groups of equal size (a power of two), at most kGroups of
+// them: when a group completes with kGroups full, neighbouring pairs merge. The spread of the
+// group means measures the error at the rate the samples actually converge (low-discrepancy
+// groups converge faster than independent samples, and the spread of their means shows it).
 struct PixelEstimate {
+    static constexpr int kGroups = 16;
     std::uint64_t key = 0;  // from the seed and the pixel: the root of all its random choices
     int x = 0, y = 0;
     Color sum;
     int n = 0;
-    double mean = 0, m2 = 0;
+    Color groups[kGroups];
+    int full = 0;        // complete groups
+    int group_size = 1;  // samples per group
+    Color partial;       // the sum of the samples of the group being filled
+    int partial_n = 0;
 
-    // Adds a sample; the variance only when adaptive sampling needs it.
+    PixelEstimate() = default;
+    PixelEstimate(const RenderSettings& s, int px, int py)
+        : key(hash(s.seed, static_cast<std::uint32_t>(px), static_cast<std::uint32_t>(py))),
+          x(px),
+          y(py) {}
+
+    // Adds a sample; the groups only when adaptive sampling needs them.
     void add(const Color& c, bool track_variance) {
         sum += c;
         ++n;
         if (!track_variance) return;
-        const double l = luminance(c), delta = l - mean;
-        mean += delta / n;
-        m2 += delta * (l - mean);
+        partial += c;
+        if (++partial_n < group_size) return;
+        groups[full++] = partial;
+        partial = {};
+        partial_n = 0;
+        if (full == kGroups) {
+            for (int i = 0; i < kGroups / 2; ++i)
+                groups[i] = groups[2 * i] + groups[2 * i + 1];
+            full = kGroups / 2;
+            group_size *= 2;
+        }
     }
-    double standard_error() const { return std::sqrt(m2 / (n - 1) / n); }
+    // The variance of one sample as the groups show it: the sample variance of the group
+    // means times the group size, averaged over the three channels (0 before two groups).
+    double variance() const {
+        if (full < 2) return 0;
+        Color mean;
+        for (int i = 0; i < full; ++i)
+            mean += groups[i];
+        mean = mean / full;
+        double squares = 0;
+        for (int i = 0; i < full; ++i) {
+            const Color d = groups[i] - mean;
+            squares += d.x * d.x + d.y * d.y + d.z * d.z;
+        }
+        // groups[] hold sums: a mean is sum / group_size, so the variance of the means is
+        // squares / group_size^2 / (full - 1), times group_size for one sample's.
+        return squares / 3 / (full - 1) / group_size;
+    }
 };
 
-// Point k of the pixel's camera pattern of `count` samples in `batch`; with one sample per
-// batch, the first batch is the pixel centre.
-Point2 camera_sample(const RenderSettings& s, const PixelEstimate& p, std::uint64_t batch,
-                     std::uint32_t k, std::uint32_t count) {
-    if (s.samples == 1 && batch == 0) return {0.5, 0.5};
-    return sample_2d(s.sampler, hash(p.key, kCameraPattern, batch), k, count);
+// Camera sample `index` of the pixel. Sobol' samples come from one pattern per pixel, so that
+// any prefix of them is a prefix of one scrambled sequence (the first 2^k a net) and an
+// adaptive pixel that stops at n samples has exactly the value of a fixed count of n. The
+// other kinds take a pattern per batch of `count` samples from `first`. With one sample per
+// pixel, the first is the pixel centre.
+Point2 camera_sample(const RenderSettings& s, const PixelEstimate& p, std::uint32_t index,
+                     std::uint32_t first, std::uint32_t count, std::uint64_t batch) {
+    if (s.samples == 1 && index == 0) return {0.5, 0.5};
+    if (s.sampler == SamplerKind::sobol) {
+        return sample_2d(s.sampler, hash(p.key, kCameraPattern, 0), index, 0);
+    }
+    return sample_2d(s.sampler, hash(p.key, kCameraPattern, batch), index - first, count);
+}
+
+// Traces the camera samples `first` .. `first + count - 1` of batch `batch` of the pixels
+// `active` (at most a block), one packet per sample index.
+void add_samples(const WorldData& w, Tracer& tracer, PixelEstimate* const* active, int n_active,
+                 std::uint32_t first, std::uint32_t count, std::uint64_t batch, bool track) {
+    Ray rays[kBlockSide * kBlockSide];
+    Hit hits[kBlockSide * kBlockSide];
+    bool found[kBlockSide * kBlockSide];
+    for (std::uint32_t k = first; k < first + count; ++k) {
+        for (int i = 0; i < n_active; ++i) {
+            const PixelEstimate& p = *active[i];
+            const Point2 q = camera_sample(w.settings, p, k, first, count, batch);
+            rays[i] = w.camera.ray(p.x + q.x, p.y + q.y);
+        }
+        closest_hits(w, rays, n_active, hits, found);
+        for (int i = 0; i < n_active; ++i) {
+            PixelEstimate& p = *active[i];
+            p.add(tracer.shade_camera(rays[i], found[i] ? &hits[i] : nullptr,
+                                      hash(p.key, static_cast<std::uint64_t>(p.n))),
+                  track);
+        }
+    }
+}
+
+// The first batch (`samples`) of each pixel of the block at (x0, y0), width x height.
+void first_batch(const WorldData& w, Tracer& tracer, int x0, int y0, int width, int height,
+                 PixelEstimate* pixels) {
+    PixelEstimate* active[kBlockSide * kBlockSide];
+    const int count = width * height;
+    for (int i = 0; i < count; ++i) {
+        pixels[i] = PixelEstimate(w.settings, x0 + i % width, y0 + i / width);
+        active[i] = &pixels[i];
+    }
+    add_samples(w, tracer, active, count, 0, static_cast<std::uint32_t>(w.settings.samples), 0,
+                w.settings.adaptive.has_value());
+}
+
+// Adaptive sampling of a block's pixels after their first batch, given each one's prior
+// variance: rounds of one batch for every pixel not yet settled, traced as packets. The
+// pixels of a block go in step (same count each round), so each batch is one packet per
+// sample index; which pixels take part changes nothing in each pixel's own samples.
+void refine(const WorldData& w, Tracer& tracer, PixelEstimate* pixels, const double* prior,
+            int count) {
+    const RenderSettings& s = w.settings;
+    const int limit = s.adaptive->max_samples;
+    const double threshold = s.adaptive->threshold;
+    // The pooled variance of pixel_block.h: the prior counts as `samples` samples, so it
+    // decides the first rounds and the pixel's own spread the later ones.
+    const auto settled = [&](const PixelEstimate& p, double pixel_prior) {
+        if (p.n >= limit) return true;
+        const double n = p.n, n0 = s.samples;
+        const double variance = (n * p.variance() + n0 * pixel_prior) / (n + n0);
+        return std::sqrt(variance / n) <= threshold;
+    };
+    PixelEstimate* active[kBlockSide * kBlockSide];
+    for (std::uint64_t batch = 1;; ++batch) {
+        int n_active = 0;
+        for (int i = 0; i < count; ++i) {
+            if (!settled(pixels[i], prior[i])) active[n_active++] = &pixels[i];
+        }
+        if (n_active == 0) return;
+        const auto first = static_cast<std::uint32_t>(active[0]->n);
+        const auto batch_count =
+            static_cast<std::uint32_t>(std::min(s.samples, limit - active[0]->n));
+        add_samples(w, tracer, active, n_active, first, batch_count, batch, true);
+    }
+}
+
+// A quarter of the squared difference of two pixels' means, averaged over the channels: the
+// variance of a pixel split evenly between the two colours.
+double contrast(const PixelEstimate& a, const PixelEstimate& b) {
+    const Color d = a.sum / a.n - b.sum / b.n;
+    return (d.x * d.x + d.y * d.y + d.z * d.z) / 12;
+}
+
+bool cancelled(const std::atomic<bool>* cancel) {
+    return cancel && cancel->load(std::memory_order_relaxed);
 }
 
 }  // namespace
 
-void estimate_block(const WorldData& w, Tracer& tracer, int x0, int y0, int width, int height,
-                    Color* out) {
-    const RenderSettings& s = w.settings;
-    const int count = width * height;
-    PixelEstimate pixels[kBlockSide * kBlockSide];
-    for (int i = 0; i < count; ++i) {
-        PixelEstimate& p = pixels[i];
-        p.x = x0 + i % width;
-        p.y = y0 + i / width;
-        p.key = hash(s.seed, static_cast<std::uint32_t>(p.x), static_cast<std::uint32_t>(p.y));
-    }
-    // The first batch, one packet per sample index.
-    const auto first = static_cast<std::uint32_t>(s.samples);
-    Ray rays[kBlockSide * kBlockSide];
-    Hit hits[kBlockSide * kBlockSide];
-    bool found[kBlockSide * kBlockSide];
-    for (std::uint32_t k = 0; k < first; ++k) {
-        for (int i = 0; i < count; ++i) {
-            const Point2 q = camera_sample(s, pixels[i], 0, k, first);
-            rays[i] = w.camera.ray(pixels[i].x + q.x, pixels[i].y + q.y);
-        }
-        closest_hits(w, rays, count, hits, found);
-        for (int i = 0; i < count; ++i) {
-            PixelEstimate& p = pixels[i];
-            p.add(tracer.shade_camera(rays[i], found[i] ? &hits[i] : nullptr,
-                                      hash(p.key, static_cast<std::uint64_t>(p.n))),
-                  s.adaptive.has_value());
-        }
-    }
-    // Adaptive sampling goes on pixel by pixel: each stops at its own count.
-    if (s.adaptive) {
-        const int limit = s.adaptive->max_samples;
-        for (int i = 0; i < count; ++i) {
-            PixelEstimate& p = pixels[i];
-            for (std::uint64_t batch = 1;
-                 p.n < limit && !(p.n >= 2 && p.standard_error() <= s.adaptive->threshold);
-                 ++batch) {
-                const auto batch_count =
-                    static_cast<std::uint32_t>(std::min(s.samples, limit - p.n));
-                for (std::uint32_t k = 0; k < batch_count; ++k) {
-                    const Point2 q = camera_sample(s, p, batch, k, batch_count);
-                    p.add(tracer.trace_camera(w.camera.ray(p.x + q.x, p.y + q.y),
-                                              hash(p.key, static_cast<std::uint64_t>(p.n))),
-                          true);
+bool estimate_area(const WorldData& w, Tracer& tracer, const Region& area,
+                   const std::atomic<bool>* cancel, Color* out) {
+    constexpr int kSide = kBlockSide;
+    PixelEstimate block[kSide * kSide];
+    if (!w.settings.adaptive) {
+        for (int y = area.y; y < area.y + area.height; y += kSide) {
+            if (cancelled(cancel)) return false;
+            const int h = std::min(kSide, area.y + area.height - y);
+            for (int x = area.x; x < area.x + area.width; x += kSide) {
+                const int wd = std::min(kSide, area.x + area.width - x);
+                first_batch(w, tracer, x, y, wd, h, block);
+                for (int i = 0; i < wd * h; ++i) {
+                    out[(y - area.y + i / wd) * area.width + x - area.x + i % wd] =
+                        block[i].sum / block[i].n;
                 }
             }
         }
+        return true;
     }
-    for (int i = 0; i < count; ++i)
-        out[i] = pixels[i].sum / pixels[i].n;
+
+    // Adaptive: first the first batches of the area and of a ring of one pixel around it
+    // (inside the image), for the neighbourhood priors...
+    const int x0 = std::max(0, area.x - 1), y0 = std::max(0, area.y - 1);
+    const int x1 = std::min(w.image.width, area.x + area.width + 1);
+    const int y1 = std::min(w.image.height, area.y + area.height + 1);
+    const int ring_width = x1 - x0;
+    std::vector<PixelEstimate> firsts(static_cast<std::size_t>(ring_width) * (y1 - y0));
+    for (int y = y0; y < y1; y += kSide) {
+        if (cancelled(cancel)) return false;
+        const int h = std::min(kSide, y1 - y);
+        for (int x = x0; x < x1; x += kSide) {
+            const int wd = std::min(kSide, x1 - x);
+            first_batch(w, tracer, x, y, wd, h, block);
+            for (int i = 0; i < wd * h; ++i)
+                firsts[(y - y0 + i / wd) * ring_width + x - x0 + i % wd] = block[i];
+        }
+    }
+    const auto first_at = [&](int x, int y) -> const PixelEstimate& {
+        return firsts[(y - y0) * ring_width + x - x0];
+    };
+    // ...then each block refines its pixels.
+    double prior[kSide * kSide];
+    for (int y = area.y; y < area.y + area.height; y += kSide) {
+        if (cancelled(cancel)) return false;
+        const int h = std::min(kSide, area.y + area.height - y);
+        for (int x = area.x; x < area.x + area.width; x += kSide) {
+            const int wd = std::min(kSide, area.x + area.width - x);
+            for (int i = 0; i < wd * h; ++i) {
+                const int px = x + i % wd, py = y + i / wd;
+                block[i] = first_at(px, py);
+                prior[i] = 0;
+                for (int ny = std::max(y0, py - 1); ny <= std::min(y1 - 1, py + 1); ++ny) {
+                    for (int nx = std::max(x0, px - 1); nx <= std::min(x1 - 1, px + 1); ++nx) {
+                        if (nx == px && ny == py) continue;
+                        const PixelEstimate& q = first_at(nx, ny);
+                        prior[i] = std::max({prior[i], q.variance(), contrast(block[i], q)});
+                    }
+                }
+            }
+            refine(w, tracer, block, prior, wd * h);
+            for (int i = 0; i < wd * h; ++i) {
+                out[(y - area.y + i / wd) * area.width + x - area.x + i % wd] =
+                    block[i].sum / block[i].n;
+            }
+        }
+    }
+    return true;
 }
 
 }  // namespace tessera::detail

@@ -1,22 +1,36 @@
-// Estimating the pixels of a block of at most 4 x 4: their camera rays go through the BVH
-// together as a packet, sample by sample, and each pixel's estimate is exactly what it would
-// be alone (the same rays, the same hits, summed in the same order).
+// Estimating pixels: camera rays of blocks of at most 4 x 4 pixels go through the BVH together
+// as a packet, sample by sample, and each pixel's estimate is exactly what it would be alone
+// (the same rays, the same hits, summed in the same order).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 
 #include "shading.h"
+#include "tessera/region.h"
 #include "world_data.h"
 
 namespace tessera::detail {
 
 inline constexpr int kBlockSide = 4;
 
-// The estimates of the pixels (x0 + i, y0 + j), i < width, j < height (at most kBlockSide
-// each), row by row into `out`: the mean of each pixel's camera samples. With adaptive
-// sampling, a pixel takes further batches of `samples` (one ray at a time) until the standard
-// error of its mean luminance is at most the threshold, or max_samples are taken.
-void estimate_block(const WorldData& world, Tracer& tracer, int x0, int y0, int width, int height,
-                    Color* out);
+// The estimates of the pixels of `area` (inside the image), row by row into `out`
+// (area.width * area.height colours): the mean of each pixel's camera samples.
+//
+// With adaptive sampling a pixel takes `samples`, then further batches of `samples` while its
+// estimated error is above the threshold and it has fewer than max_samples. The estimated
+// error is sqrt(V / n) for n samples, where V is a variance per channel (averaged over the
+// three) that pools the pixel's own sample variance with a prior from its 3 x 3
+// neighbourhood's first batches: V = (n * own + samples * prior) / (n + samples), the prior
+// being the largest, over the neighbours, of their own first-batch variance and of a quarter
+// of the squared difference of their mean from this pixel's. So a pixel whose first samples
+// happen to agree still refines when an edge or a noisy neighbour says it may not be smooth,
+// and its own samples outweigh the prior as they grow. The neighbours' first batches are pure
+// functions of their coordinates, so the estimate stays a pure function of the pixel.
+//
+// Returns false, with `out` incomplete, when `cancel` was set (it is checked before each row
+// of blocks).
+bool estimate_area(const WorldData& world, Tracer& tracer, const Region& area,
+                   const std::atomic<bool>* cancel, Color* out);
 
 }  // namespace tessera::detail

@@ -57,24 +57,17 @@ RenderResult render(const World& world, const RenderOptions& options) {
     detail::run_tiles(tiles.size(), threads, [&](std::size_t index, int worker) {
         const Region& tile = tiles[index];
         detail::Tracer tracer(w, worker_stats[worker]);
-        // Blocks of 4 x 4 pixels, whose camera rays are traced as packets; a row of blocks at
-        // a time between checks of the cancel flag.
-        constexpr int kSide = detail::kBlockSide;
-        for (int y = tile.y; y < tile.y + tile.height; y += kSide) {
-            if (options.cancel && options.cancel->load(std::memory_order_relaxed)) {
-                cancelled = true;
-                return false;
-            }
-            const int h = std::min(kSide, tile.y + tile.height - y);
-            for (int x = tile.x; x < tile.x + tile.width; x += kSide) {
-                const int wd = std::min(kSide, tile.x + tile.width - x);
-                Color block[kSide * kSide];
-                detail::estimate_block(w, tracer, x, y, wd, h, block);
-                for (int j = 0; j < h; ++j) {
-                    for (int i = 0; i < wd; ++i) {
-                        result.image.set(x + i - region.x, y + j - region.y, block[j * wd + i]);
-                    }
-                }
+        // Blocks of 4 x 4 pixels, whose camera rays are traced as packets; the cancel flag is
+        // checked before each row of blocks.
+        std::vector<Color> pixels(static_cast<std::size_t>(tile.width) * tile.height);
+        if (!detail::estimate_area(w, tracer, tile, options.cancel, pixels.data())) {
+            cancelled = true;
+            return false;
+        }
+        for (int j = 0; j < tile.height; ++j) {
+            for (int i = 0; i < tile.width; ++i) {
+                result.image.set(tile.x + i - region.x, tile.y + j - region.y,
+                                 pixels[static_cast<std::size_t>(j) * tile.width + i]);
             }
         }
         if (options.on_tile) {

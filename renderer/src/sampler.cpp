@@ -44,6 +44,30 @@ std::uint32_t reverse_bits(std::uint32_t x) {
     return (x >> 16) | (x << 16);
 }
 
+// The second Sobol' dimension (primitive polynomial x + 1: direction numbers v_1 = 1/2,
+// v_k = v_{k-1} xor v_{k-1} / 2) as four tables of 256: the xor of the direction numbers
+// selected by each byte of the index.
+struct SobolDim1Tables {
+    std::uint32_t t[4][256];
+    constexpr SobolDim1Tables() : t{} {
+        std::uint32_t v[32] = {};
+        v[0] = 1u << 31;
+        for (int k = 1; k < 32; ++k)
+            v[k] = v[k - 1] ^ (v[k - 1] >> 1);
+        for (int b = 0; b < 4; ++b) {
+            for (std::uint32_t byte = 0; byte < 256; ++byte) {
+                std::uint32_t x = 0;
+                for (int j = 0; j < 8; ++j) {
+                    if (byte & (1u << j)) x ^= v[8 * b + j];
+                }
+                t[b][byte] = x;
+            }
+        }
+    }
+    constexpr const std::uint32_t* operator[](int b) const { return t[b]; }
+};
+constexpr SobolDim1Tables kSobolDim1;
+
 // A permutation of 32-bit words in which every output bit depends only on the input bits at
 // or below it (Laine and Karras 2011): on bit-reversed fractions it is an Owen scramble.
 std::uint32_t laine_karras(std::uint32_t x, std::uint64_t key) {
@@ -62,16 +86,13 @@ std::uint32_t laine_karras(std::uint32_t x, std::uint64_t key) {
 
 // What a pattern's points share: derived from its key once, not once per point.
 struct PatternKeys {
-    std::uint64_t k[6];
+    std::uint64_t k[5];
     std::uint32_t m = 1, n = 1;  // stratified: the m x n grid
 
     PatternKeys(SamplerKind kind, std::uint64_t pattern, std::uint32_t count) {
-        for (int i = 0; i < 6; ++i)
+        for (int i = 0; i < 5; ++i)
             k[i] = hash(pattern, i);
-        if (kind == SamplerKind::stratified) {
-            m = static_cast<std::uint32_t>(std::ceil(std::sqrt(static_cast<double>(count))));
-            n = (count + m - 1) / m;
-        }
+        if (kind == SamplerKind::stratified) stratified_grid(count, m, n);
     }
 };
 
@@ -98,10 +119,11 @@ Point2 sample_sobol(const PatternKeys& keys, std::uint32_t index) {
     const std::uint32_t i = owen_scramble(index, keys.k[1]);
     const std::uint32_t x = owen_scramble(sobol_dim0(i), keys.k[2]);
     const std::uint32_t y = owen_scramble(sobol_dim1(i), keys.k[3]);
-    // 32 bits of the fraction, then a jitter inside the last 2^-32 cell, so that the points
-    // fill the square rather than a fixed-point lattice.
-    const double dx = to_unit(stream(keys.k[4], index)) * kTwoToMinus32;
-    const double dy = to_unit(stream(keys.k[5], index)) * kTwoToMinus32;
+    // 32 bits of the fraction, then a jitter inside the last 2^-32 cell (32 bits of one hash
+    // for each axis), so that the points fill the square rather than a fixed-point lattice.
+    const std::uint64_t jitter = stream(keys.k[4], index);
+    const double dx = static_cast<double>(jitter >> 32) * kTwoToMinus32 * kTwoToMinus32;
+    const double dy = static_cast<double>(jitter & 0xffffffffu) * kTwoToMinus32 * kTwoToMinus32;
     return in_unit_square(x * kTwoToMinus32 + dx, y * kTwoToMinus32 + dy);
 }
 
@@ -139,13 +161,23 @@ std::uint32_t sobol_dim0(std::uint32_t i) {
 }
 
 std::uint32_t sobol_dim1(std::uint32_t i) {
-    // Direction numbers of the second dimension (primitive polynomial x + 1):
-    // v_1 = 1/2, v_k = v_{k-1} xor v_{k-1} / 2.
-    std::uint32_t x = 0;
-    for (std::uint32_t v = 1u << 31; i != 0; i >>= 1, v ^= v >> 1) {
-        if (i & 1u) x ^= v;
+    return kSobolDim1[0][i & 0xffu] ^ kSobolDim1[1][(i >> 8) & 0xffu] ^
+           kSobolDim1[2][(i >> 16) & 0xffu] ^ kSobolDim1[3][i >> 24];
+}
+
+void stratified_grid(std::uint32_t count, std::uint32_t& m, std::uint32_t& n) {
+    // The divisor of count nearest its square root from below, searched once per count (the
+    // patterns of one render mostly share a count).
+    thread_local std::uint32_t last_count = 0, last_n = 1;
+    if (count != last_count) {
+        std::uint32_t d = static_cast<std::uint32_t>(std::sqrt(static_cast<double>(count)));
+        while (d > 1 && (static_cast<std::uint64_t>(d) * d > count || count % d != 0))
+            --d;
+        last_count = count;
+        last_n = std::max(d, 1u);
     }
-    return x;
+    n = last_n;
+    m = count == 0 ? 1 : count / n;
 }
 
 Point2 sample_2d(SamplerKind kind, std::uint64_t pattern, std::uint32_t index,

@@ -16,13 +16,20 @@ struct Point2 {
 // Point `index` (< count) of the `count`-point pattern `pattern`:
 // - random: independent uniform points;
 // - stratified: correlated multi-jittered (Kensler 2013): one point per cell of an m x n grid
-//   (m * n >= count) and, when count = m * n, one per row and column of the fine grid too;
+//   with m * n = count exactly (stratified_grid), and one per row and column of the fine
+//   (m n) x (m n) grid too; point `index` lies in cell (index % m, index / m);
 // - sobol: the first two Sobol' dimensions, Owen-scrambled by hashing (Burley 2020), with a
 //   scrambled index so every pattern is a different net of the sequence.
 Point2 sample_2d(SamplerKind kind, std::uint64_t pattern, std::uint32_t index, std::uint32_t count);
 
 // All `count` points of a pattern at once (the same points as sample_2d gives one by one).
 void sample_pattern(SamplerKind kind, std::uint64_t pattern, std::uint32_t count, Point2* out);
+
+// The grid of a stratified pattern of `count` points: m columns and n rows, m * n = count,
+// n the largest divisor of count not above its square root (a prime count gives a single row,
+// stratified in x and, through the fine grid, in y: a Latin hypercube). A grid with empty
+// cells would leave part of the square unsampled, and the estimate biased.
+void stratified_grid(std::uint32_t count, std::uint32_t& m, std::uint32_t& n);
 
 // Exposed for tests: a bijection of [0, n), chosen by `key`.
 std::uint32_t permute(std::uint32_t i, std::uint32_t n, std::uint64_t key);
