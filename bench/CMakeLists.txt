@@ -37,3 +37,8 @@ if(TESSERA_BUILD_TESTS)
     add_test(NAME bench_http_runs
              COMMAND http_bench --repeat 3 --load-seconds 0.3 --big 64x36 --big-repeat 1)
 endif()
+
+# Speed against accuracy: render time and error against a reference (bench/accuracy.py).
+add_executable(accuracy_bench accuracy_bench.cpp image_metrics.cpp)
+target_include_directories(accuracy_bench PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(accuracy_bench PRIVATE tessera::renderer tessera_warnings)
