@@ -3,19 +3,24 @@ include(GoogleTest)
 
 # One test binary per component; each test is its own ctest entry (gtest_discover_tests).
 add_executable(renderer_tests
+    renderer/adaptive_light_test.cpp
     renderer/bvh_test.cpp
     renderer/camera_test.cpp
     renderer/determinism_test.cpp
+    renderer/glass_sphere_refraction_test.cpp
     renderer/image_io_test.cpp
     renderer/image_test.cpp
     renderer/intersection_test.cpp
     renderer/nff_reader_test.cpp
     renderer/obj_reader_test.cpp
+    renderer/point_light_falloff_test.cpp
     renderer/portable_math_test.cpp
+    renderer/rect_light_convergence_test.cpp
     renderer/sampler_test.cpp
     renderer/scene_json_test.cpp
     renderer/scenes_test.cpp
     renderer/shading_test.cpp
+    renderer/silhouette_coverage_test.cpp
     renderer/spd_test.cpp
     renderer/tiles_test.cpp
     renderer/validate_test.cpp

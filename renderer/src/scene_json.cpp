@@ -25,10 +25,10 @@ constexpr std::array<std::string_view, 1> kPatternNames{"checker"};
 enum LightKind { kPoint, kRect };
 constexpr std::array<std::string_view, 2> kLightNames{"point", "rect"};
 constexpr std::array<std::string_view, 4> kPointLightKeys{"type", "position", "color", "intensity"};
-constexpr std::array<std::string_view, 7> kRectLightKeys{"type",  "corner",    "edge_u", "edge_v",
-                                                         "color", "intensity", "samples"};
-constexpr std::array<std::string_view, 8> kAnyLightKeys{
-    "type", "position", "corner", "edge_u", "edge_v", "color", "intensity", "samples"};
+constexpr std::array<std::string_view, 8> kRectLightKeys{
+    "type", "corner", "edge_u", "edge_v", "color", "intensity", "samples", "adaptive"};
+constexpr std::array<std::string_view, 9> kAnyLightKeys{
+    "type", "position", "corner", "edge_u", "edge_v", "color", "intensity", "samples", "adaptive"};
 
 enum ObjectKind { kSphere, kPlane, kPolygon, kTriangle, kMesh };
 constexpr std::array<std::string_view, 5> kObjectNames{"sphere", "plane", "polygon", "triangle",
@@ -143,6 +143,11 @@ Light read_light(const JsonCursor& c) {
     c.optional("color", light.color);
     c.optional("intensity", light.intensity);
     c.optional("samples", light.samples);
+    if (c.has("adaptive")) {
+        int level = 0;
+        c.optional("adaptive", level);
+        light.adaptive = level;
+    }
     return light;
 }
 

@@ -7,6 +7,7 @@
 #include "intersect.h"
 #include "pattern.h"
 #include "portable_math.h"
+#include "refraction.h"
 #include "sampler.h"
 
 namespace tessera::detail {
@@ -19,9 +20,14 @@ enum : std::uint64_t { kReflected = 1, kRefracted = 2, kLightBase = 16 };
 
 Tracer::Tracer(const WorldData& world, RenderStats& stats)
     : world_(world), stats_(stats), hints_(world.lights.size()) {
-    std::uint32_t most = 1;
-    for (const LightSource& l : world.lights)
+    std::uint32_t most = 1, most_probes = 0;
+    for (const LightSource& l : world.lights) {
         most = std::max(most, l.samples);
+        most_probes = std::max(most_probes, l.probe_side * l.probe_side);
+    }
+    probe_rays_.resize(most_probes);
+    probe_tmax_.resize(most_probes);
+    probe_shadow_.resize(most_probes);
     light_points_.resize(most);
     shadow_rays_.resize(most);
     shadow_tmax_.resize(most);
@@ -70,11 +76,11 @@ Color Tracer::shade(const Ray& ray, const Surface& s, int depth, double weight, 
     if (m.transparency > 0) {
         // Snell's law with the ratio of the indices; leaving an object means going into 1.
         const double eta = from_back ? m.ior : 1.0 / m.ior;
-        const double k = 1 - eta * eta * (1 - cos_i * cos_i);
-        if (k < 0) {
+        const std::optional<Vec3> refracted = refract(ray.dir, n, eta);
+        if (!refracted) {
             reflectivity += m.transparency;  // total internal reflection keeps the energy
         } else if (weight * m.transparency >= min_weight) {
-            const Vec3 dir = normalize(eta * ray.dir + (eta * cos_i - std::sqrt(k)) * n);
+            const Vec3 dir = *refracted;
             ++stats_.refraction_rays;
             color += m.transparency * trace({offset_origin(s, dir), dir}, depth + 1,
                                             weight * m.transparency, hash(key, kRefracted));
@@ -119,17 +125,19 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
             shadow_n_dot_l_[count] = n_dot_l;
             ++count;
         }
-        stats_.shadow_rays += static_cast<std::uint64_t>(count);
-        // ...traced together where they can share the traversal (one origin, one light)...
-        for (int first = 0; first < count; first += kPacketSize) {
-            const int n_rays = std::min(kPacketSize, count - first);
-            if (n_rays == 1) {
-                shadow_[first] =
-                    transmittance(world_, shadow_rays_[first], shadow_tmax_[first], hints_[li]);
-            } else {
-                transmittance(world_, &shadow_rays_[first], &shadow_tmax_[first], n_rays,
-                              hints_[li], &shadow_[first]);
-            }
+        // ...traced, unless an adaptive light's probes all agree: the point is fully lit or
+        // fully hidden (or behind the same transparent surfaces), and every sample takes
+        // their value with its own cosine...
+        Color agreed;
+        // (Probes pay only where they are fewer than the samples.)
+        if (count > 0 && light.probe_side > 0 &&
+            light.probe_side * light.probe_side < light.samples &&
+            probes_agree(s, n, light, hints_[li], agreed)) {
+            std::fill_n(shadow_.begin(), count, agreed);
+        } else {
+            stats_.shadow_rays += static_cast<std::uint64_t>(count);
+            shadow_factors(shadow_rays_.data(), shadow_tmax_.data(), count, hints_[li],
+                           shadow_.data());
         }
         // ...and summed in the order of the samples.
         for (int i = 0; i < count; ++i) {
@@ -149,6 +157,50 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
         }
     }
     return sum;
+}
+
+void Tracer::shadow_factors(const Ray* rays, const double* tmax, int count, BlockerHint& hint,
+                            Color* out) {
+    for (int first = 0; first < count; first += kPacketSize) {
+        const int n_rays = std::min(kPacketSize, count - first);
+        if (n_rays == 1) {
+            out[first] = transmittance(world_, rays[first], tmax[first], hint);
+        } else {
+            transmittance(world_, rays + first, tmax + first, n_rays, hint, out + first);
+        }
+    }
+}
+
+bool Tracer::probes_agree(const Surface& s, const Vec3& n, const LightSource& light,
+                          BlockerHint& hint, Color& agreed) {
+    // A grid over the light with its corners on the light's corners, as POV-Ray's adaptive
+    // area lights start: a blocker that hides part of the light but none of the probes goes
+    // unseen, which is what a higher level buys down.
+    const std::uint32_t side = light.probe_side;
+    const double step = 1.0 / (side - 1);
+    int count = 0;
+    for (std::uint32_t j = 0; j < side; ++j) {
+        for (std::uint32_t i = 0; i < side; ++i) {
+            const Vec3 target =
+                light.position + (i * step) * light.edge_u + (j * step) * light.edge_v;
+            const Vec3 to_light = target - s.point;
+            const double distance = length(to_light);
+            if (!(distance > 0)) return false;
+            const Vec3 l = to_light / distance;
+            // Part of the light behind the surface: the samples are cut by the horizon, not
+            // by blockers, and need their own rays.
+            if (dot(n, l) <= 0) return false;
+            const Vec3 origin = offset_origin(s, l);
+            probe_rays_[count] = {origin, l};
+            probe_tmax_[count] = length(target - origin);
+            ++count;
+        }
+    }
+    stats_.shadow_rays += static_cast<std::uint64_t>(count);
+    shadow_factors(probe_rays_.data(), probe_tmax_.data(), count, hint, probe_shadow_.data());
+    agreed = probe_shadow_[0];
+    return std::all_of(probe_shadow_.begin() + 1, probe_shadow_.begin() + count,
+                       [&](const Color& c) { return c == agreed; });
 }
 
 }  // namespace tessera::detail

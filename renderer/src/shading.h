@@ -36,6 +36,15 @@ class Tracer {
     // Sum over light samples of S * E * (diffuse * C * N.L + specular * (R.V)^shininess).
     Color direct(const Surface& surface, const Vec3& normal, const Vec3& view,
                  const Material& material, const Color& color, std::uint64_t key);
+    // Transmittances of `count` shadow rays toward one light, as packets where they can share
+    // the traversal.
+    void shadow_factors(const Ray* rays, const double* tmax, int count, BlockerHint& hint,
+                        Color* out);
+    // An adaptive area light's probes from `s` (surface normal `n`): true with the one
+    // transmittance they all agree on in `agreed`, false when they differ or when part of the
+    // light is behind the surface (then every sample needs its own ray).
+    bool probes_agree(const Surface& s, const Vec3& n, const LightSource& light, BlockerHint& hint,
+                      Color& agreed);
 
     const WorldData& world_;
     RenderStats& stats_;
@@ -46,6 +55,10 @@ class Tracer {
     std::vector<double> shadow_tmax_;
     std::vector<double> shadow_n_dot_l_;
     std::vector<Color> shadow_;
+    // Scratch space for an adaptive area light's probe rays.
+    std::vector<Ray> probe_rays_;
+    std::vector<double> probe_tmax_;
+    std::vector<Color> probe_shadow_;
 };
 
 }  // namespace tessera::detail

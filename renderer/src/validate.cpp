@@ -159,6 +159,10 @@ Problem check_light(const RectLight& light, std::string_view base) {
     if (auto p = non_negative(light.intensity, base, "intensity")) return p;
     if (light.samples < 1)
         return scene_error(pointer_append(base, "samples"), "must be at least 1");
+    if (light.adaptive && (*light.adaptive < 0 || *light.adaptive > kMaxLightAdaptive)) {
+        return scene_error(pointer_append(base, "adaptive"),
+                           "must be from 0 to " + std::to_string(kMaxLightAdaptive));
+    }
     return std::nullopt;
 }
 

@@ -64,6 +64,7 @@ class WorldBuilder {
             s.edge_v = r.edge_v;
             s.samples = static_cast<std::uint32_t>(r.samples);
             s.power = r.color * (r.intensity / r.samples);
+            if (r.adaptive) s.probe_side = (1u << *r.adaptive) + 1;
         }
         d_->lights.push_back(s);
     }

@@ -50,6 +50,9 @@ struct LightSource {
     Vec3 edge_u, edge_v;
     Color power;  // colour * intensity / samples: what each shadow ray carries
     std::uint32_t samples = 1;
+    // Adaptive area light: the side of the grid of probe rays (its corners on the light's),
+    // 0 for none. See Tracer::direct.
+    std::uint32_t probe_side = 0;
 };
 
 struct WorldData {

@@ -174,10 +174,20 @@ TEST(SceneJson, MaterialLightAndPatternDefaults) {
     EXPECT_EQ(rect.color, (Color{1, 1, 1}));
     EXPECT_EQ(rect.intensity, 1);
     EXPECT_EQ(rect.samples, 16);
+    EXPECT_FALSE(rect.adaptive.has_value());
     const auto& plane = std::get<Plane>(s.objects[0]);
     EXPECT_EQ(plane.point, (Vec3{0, 0, 0}));
     EXPECT_EQ(plane.normal, (Vec3{0, 1, 0}));
     EXPECT_TRUE(std::holds_alternative<std::monostate>(plane.material));
+}
+
+TEST(SceneJson, ReadsAdaptiveAreaLights) {
+    const Scene s = parse_ok(R"({"lights": [{"type": "rect", "corner": [0, 5, 0],
+        "edge_u": [1, 0, 0], "edge_v": [0, 0, 1], "samples": 64, "adaptive": 2}],
+        "objects": []})");
+    const auto& rect = std::get<RectLight>(s.lights[0]);
+    ASSERT_TRUE(rect.adaptive.has_value());
+    EXPECT_EQ(*rect.adaptive, 2);
 }
 
 TEST(SceneJson, ReadsEnumerations) {

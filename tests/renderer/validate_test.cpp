@@ -295,6 +295,10 @@ TEST(Validate, Lights) {
              rect(s).edge_v = {-2, 0, 0};
          },
          "/lights/1/edge_v", "must not be parallel to edge_u"},
+        {"rect adaptive negative", [&](Scene& s) { rect(s).adaptive = -1; }, "/lights/1/adaptive",
+         "must be from 0 to 4"},
+        {"rect adaptive too high", [&](Scene& s) { rect(s).adaptive = 5; }, "/lights/1/adaptive",
+         "must be from 0 to 4"},
     });
 }
 

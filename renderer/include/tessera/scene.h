@@ -80,6 +80,9 @@ struct RectLight {
     Color color{1, 1, 1};
     double intensity = 1;  // the total, shared among the samples
     int samples = 16;      // shadow rays per shading point
+    // Adaptive shadow rays, level 0 to 4: first a (2^level + 1)^2 grid of probe rays over the
+    // light; only when they disagree are the `samples` traced. Absent: always the samples.
+    std::optional<int> adaptive;
 };
 
 using Light = std::variant<PointLight, RectLight>;

@@ -1,0 +1,181 @@
+// Light from a rectangle on a diffuse plane, against its closed form, and how fast each sampler
+// converges to it. With no fall-off, a point under the light receives intensity times the
+// light's area-average of the cosine at the receiver, h / sqrt(h^2 + x^2 + y^2) for the
+// light's point (x, y) relative to the receiver at height h below it; the integral of
+// 1 / sqrt(h^2 + x^2 + y^2) over a rectangle has the antiderivative F below.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "hash.h"
+#include "shading.h"
+#include "tessera/world.h"
+
+namespace tessera::detail {
+namespace {
+
+constexpr double kHeight = 1.5;          // light plane above the floor
+constexpr double kX0 = -0.6, kX1 = 1.4;  // the light, relative to the receiver
+constexpr double kZ0 = 0.3, kZ1 = 1.1;   // (the receiver is at the origin)
+constexpr double kIntensity = 1, kDiffuse = 1;
+
+// d^2 F / dx dy = 1 / sqrt(h^2 + x^2 + y^2).
+double antiderivative(double x, double y, double h) {
+    const double r = std::sqrt(h * h + x * x + y * y);
+    return x * std::log(y + r) + y * std::log(x + r) - h * std::atan(x * y / (h * r));
+}
+
+double exact_irradiance() {
+    const double h = kHeight;
+    const double integral = antiderivative(kX1, kZ1, h) - antiderivative(kX0, kZ1, h) -
+                            antiderivative(kX1, kZ0, h) + antiderivative(kX0, kZ0, h);
+    const double area = (kX1 - kX0) * (kZ1 - kZ0);
+    return kIntensity * kDiffuse * h * integral / area;
+}
+
+Scene rect_light_scene(SamplerKind sampler, int samples) {
+    Scene s;
+    s.render.sampler = sampler;
+    Material m;
+    m.diffuse = kDiffuse;
+    s.objects.push_back(tessera::Plane{{0, 0, 0}, {0, 1, 0}, m});
+    RectLight light;
+    light.corner = {kX0, kHeight, kZ0};
+    light.edge_u = {kX1 - kX0, 0, 0};
+    light.edge_v = {0, 0, kZ1 - kZ0};
+    light.intensity = kIntensity;
+    light.samples = samples;
+    s.lights.push_back(light);
+    return s;
+}
+
+// RMSE over `trials` independent light patterns (one key each) of the receiver's colour.
+double rmse(SamplerKind sampler, int samples, int trials, double exact) {
+    const World world(rect_light_scene(sampler, samples));
+    RenderStats stats;
+    Tracer tracer(world.data(), stats);
+    const Ray down{{0, 3, 0}, {0, -1, 0}};  // hits the receiver at the origin
+    double squares = 0;
+    for (int t = 0; t < trials; ++t) {
+        const double e =
+            tracer.trace_camera(down, hash(0x5eedu, static_cast<std::uint64_t>(t))).x - exact;
+        squares += e * e;
+    }
+    return std::sqrt(squares / trials);
+}
+
+// Least-squares slope of log RMSE against log samples.
+double slope(const std::vector<double>& samples, const std::vector<double>& errors) {
+    double mx = 0, my = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+        mx += std::log(samples[i]);
+        my += std::log(errors[i]);
+    }
+    mx /= samples.size();
+    my /= samples.size();
+    double sxy = 0, sxx = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+        const double dx = std::log(samples[i]) - mx;
+        sxy += dx * (std::log(errors[i]) - my);
+        sxx += dx * dx;
+    }
+    return sxy / sxx;
+}
+
+constexpr int kTrials = 512;
+
+// The statistical slack of a slope measured from RMSEs over kTrials trials: an RMSE over K
+// independent trials has a relative standard error of about 1 / sqrt(2 K) (for errors of any
+// shape with finite kurtosis, near enough), so its log about the same; the least-squares slope
+// over points x_i has standard error sigma / sqrt(sum (x_i - mean)^2). Four of those.
+double slope_slack(const std::vector<double>& samples) {
+    double mx = 0;
+    for (double n : samples)
+        mx += std::log(n);
+    mx /= samples.size();
+    double sxx = 0;
+    for (double n : samples)
+        sxx += (std::log(n) - mx) * (std::log(n) - mx);
+    return 4 / std::sqrt(2.0 * kTrials) / std::sqrt(sxx);
+}
+
+struct Curve {
+    std::vector<double> samples, errors;
+};
+
+Curve measure(SamplerKind sampler) {
+    const double exact = exact_irradiance();
+    Curve c;
+    for (int n = 4; n <= 256; n *= 2) {
+        c.samples.push_back(n);
+        c.errors.push_back(rmse(sampler, n, kTrials, exact));
+    }
+    return c;
+}
+
+TEST(RectLightConvergence, ClosedFormMatchesADenseMidpointSum) {
+    // The antiderivative, checked against a 1000 x 1000 midpoint sum of the cosine (error of
+    // order (cell size)^2, far below the 1e-6 asked).
+    const int n = 1000;
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+            const double x = kX0 + (i + 0.5) * (kX1 - kX0) / n;
+            const double z = kZ0 + (j + 0.5) * (kZ1 - kZ0) / n;
+            sum += kHeight / std::sqrt(kHeight * kHeight + x * x + z * z);
+        }
+    }
+    EXPECT_NEAR(exact_irradiance(), kIntensity * kDiffuse * sum / n / n, 1e-6);
+}
+
+TEST(RectLightConvergence, RandomFallsAtLeastAsOneOverRootN) {
+    const Curve c = measure(SamplerKind::random);
+    const double s = slope(c.samples, c.errors);
+    RecordProperty("slope", std::to_string(s));
+    std::printf("random: slope %.3f, RMSE %.3g at 4 to %.3g at 256\n", s, c.errors.front(),
+                c.errors.back());
+    EXPECT_LE(s, -0.5 + slope_slack(c.samples));
+}
+
+TEST(RectLightConvergence, StratifiedFallsFaster) {
+    const Curve c = measure(SamplerKind::stratified);
+    const double s = slope(c.samples, c.errors);
+    RecordProperty("slope", std::to_string(s));
+    std::printf("stratified: slope %.3f, RMSE %.3g at 4 to %.3g at 256\n", s, c.errors.front(),
+                c.errors.back());
+    EXPECT_LE(s, -0.75);
+}
+
+TEST(RectLightConvergence, SobolFallsFaster) {
+    const Curve c = measure(SamplerKind::sobol);
+    const double s = slope(c.samples, c.errors);
+    RecordProperty("slope", std::to_string(s));
+    std::printf("sobol: slope %.3f, RMSE %.3g at 4 to %.3g at 256\n", s, c.errors.front(),
+                c.errors.back());
+    EXPECT_LE(s, -0.75);
+}
+
+TEST(RectLightConvergence, EverySamplerIsUnbiased) {
+    // The mean over trials of each sampler's estimate at 16 samples is within four standard
+    // errors (its RMSE over sqrt(trials)) of the closed form.
+    const double exact = exact_irradiance();
+    for (SamplerKind sampler : {SamplerKind::random, SamplerKind::stratified, SamplerKind::sobol}) {
+        const World world(rect_light_scene(sampler, 16));
+        RenderStats stats;
+        Tracer tracer(world.data(), stats);
+        const Ray down{{0, 3, 0}, {0, -1, 0}};
+        double sum = 0, squares = 0;
+        for (int t = 0; t < kTrials; ++t) {
+            const double v =
+                tracer.trace_camera(down, hash(0xb1a5u, static_cast<std::uint64_t>(t))).x;
+            sum += v;
+            squares += (v - exact) * (v - exact);
+        }
+        const double standard_error = std::sqrt(squares / kTrials) / std::sqrt(double(kTrials));
+        EXPECT_NEAR(sum / kTrials, exact, 4 * standard_error) << static_cast<int>(sampler);
+    }
+}
+
+}  // namespace
+}  // namespace tessera::detail
