@@ -42,3 +42,10 @@ endif()
 add_executable(accuracy_bench accuracy_bench.cpp image_metrics.cpp)
 target_include_directories(accuracy_bench PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(accuracy_bench PRIVATE tessera::renderer tessera_warnings)
+if(TESSERA_BUILD_TESTS)
+    # The whole sweep at a toy size, without the charts (no matplotlib needed): it only proves
+    # that the bench runs.
+    add_test(NAME bench_accuracy_runs
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/accuracy.py --tiny --no-plot
+                     --build-dir ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/accuracy-tiny)
+endif()

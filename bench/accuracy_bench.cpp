@@ -3,21 +3,24 @@
 //
 //   accuracy_bench render [--threads N] [--repeat N] [--budget S] [--reference REF.pfm]
 //                         [--region x,y,w,h] [--write OUT.pfm] [--csv FILE] SCENE...
-//   accuracy_bench compare [--mirror] IMAGE REF.pfm
+//   accuracy_bench compare [--mirror] IMAGE REF
 //
 // render: each scene (JSON or NFF, rendered at the size it gives) is rendered once, and again
 // while fewer than --repeat runs are done and their total trace time is under --budget
-// seconds; the time reported is the best run's (the library's own clock: tiles traced, no
-// parsing, building or encoding), since on a shared machine the fastest run is the one least
-// disturbed. One CSV row per scene: time, samples, rays and, with --reference, the error
-// metrics of bench/image_metrics.h and whether the image is bit-identical to the reference
-// (for --region, to the same pixels of it). --write keeps the image as PFM (one scene only).
+// seconds. The run kept is the one of least CPU time (all threads, the process's clock), since
+// on a shared machine it is the one least disturbed; its wall time (the library's own clock:
+// tiles traced, no parsing, building or encoding) is reported beside it. One CSV row per
+// scene: times, samples, rays and, with --reference, the error metrics of
+// bench/image_metrics.h and whether the image is bit-identical to the reference (for
+// --region, to the same pixels of it). --write keeps the image as PFM (one scene only).
 //
-// compare: the metrics of IMAGE (a PFM, or a 16-bit linear PNG such as POV-Ray writes with
-// +FN16 File_Gamma=1) against REF.pfm; --mirror flips IMAGE left for right first.
+// compare: the metrics of IMAGE against REF, each a PFM or a 16-bit linear PNG such as POV-Ray
+// writes with +FN16 File_Gamma=1 (POV-Ray's curve is measured against its own converged
+// render); --mirror flips IMAGE left for right first.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -82,6 +85,14 @@ Image read_image(const std::string& path) {
     return image;
 }
 
+// CPU time of the whole process, every thread: on a machine shared with other work it
+// counts what the render did, not how long it waited for a core.
+double process_cpu_s() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
+}
+
 struct RenderArgs {
     int threads = 2;
     int repeat = 3;
@@ -97,9 +108,10 @@ int render_command(const RenderArgs& a) {
     if (!a.write.empty() && a.scenes.size() != 1) fail("--write wants exactly one scene");
     std::FILE* csv = a.csv.empty() ? stdout : std::fopen(a.csv.c_str(), "w");
     if (!csv) fail("cannot write " + a.csv);
-    std::fprintf(csv,
-                 "scene,width,height,threads,runs,time_s,samples,rays,shadow_rays,rmse,relmse,"
-                 "p99,identical\n");
+    std::fprintf(
+        csv,
+        "scene,width,height,threads,runs,time_s,cpu_s,samples,rays,shadow_rays,rmse,relmse,"
+        "p99,identical\n");
     std::fflush(csv);
     for (const std::string& path : a.scenes) {
         auto parsed = tessera::parse_scene_text(read_file(path), path);
@@ -109,12 +121,17 @@ int render_command(const RenderArgs& a) {
         options.threads = a.threads;
         options.region = a.region;
         tessera::RenderResult best;
-        double total_s = 0;
+        double total_s = 0, best_cpu_s = 0;
         int runs = 0;
         do {
+            const double cpu0 = process_cpu_s();
             tessera::RenderResult r = tessera::render(world, options);
+            const double cpu_s = process_cpu_s() - cpu0;
             total_s += r.stats.ms / 1000;
-            if (runs == 0 || r.stats.ms < best.stats.ms) best = std::move(r);
+            if (runs == 0 || cpu_s < best_cpu_s) {
+                best = std::move(r);
+                best_cpu_s = cpu_s;
+            }
             ++runs;
         } while (runs < a.repeat && total_s < a.budget_s);
         const auto& s = best.stats;
@@ -127,9 +144,9 @@ int render_command(const RenderArgs& a) {
                           best.image == ref ? 1 : 0);
             metrics = text;
         }
-        std::fprintf(csv, "%s,%d,%d,%d,%d,%.6f,%llu,%llu,%llu,%s\n", path.c_str(),
+        std::fprintf(csv, "%s,%d,%d,%d,%d,%.6f,%.6f,%llu,%llu,%llu,%s\n", path.c_str(),
                      best.image.width(), best.image.height(), s.threads, runs, s.ms / 1000,
-                     static_cast<unsigned long long>(s.samples),
+                     best_cpu_s, static_cast<unsigned long long>(s.samples),
                      static_cast<unsigned long long>(s.rays()),
                      static_cast<unsigned long long>(s.shadow_rays), metrics.c_str());
         std::fflush(csv);
@@ -156,10 +173,10 @@ int compare_command(int argc, char** argv) {
             files.push_back(arg);
         }
     }
-    if (files.size() != 2) fail("compare wants IMAGE REF.pfm");
+    if (files.size() != 2) fail("compare wants IMAGE REF");
     Image image = read_image(files[0]);
     if (mirror) image = tessera::bench::mirrored(image);
-    const auto m = tessera::bench::compare_images(image, read_pfm(files[1]));
+    const auto m = tessera::bench::compare_images(image, read_image(files[1]));
     std::printf("rmse,relmse,p99\n%.9g,%.9g,%.9g\n", m.rmse, m.relmse, m.p99);
     return 0;
 }
@@ -170,7 +187,7 @@ int main(int argc, char** argv) {
     const std::string usage =
         "usage: accuracy_bench render [--threads N] [--repeat N] [--budget S] "
         "[--reference REF.pfm] [--region x,y,w,h] [--write OUT.pfm] [--csv FILE] SCENE...\n"
-        "       accuracy_bench compare [--mirror] IMAGE REF.pfm";
+        "       accuracy_bench compare [--mirror] IMAGE REF";
     if (argc < 2) fail(usage);
     const std::string command = argv[1];
     try {

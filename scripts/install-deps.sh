@@ -7,6 +7,7 @@ packages=(
     nlohmann-json3-dev libboost-dev libstb-dev libdeflate-dev libgtest-dev
     libcpp-httplib-dev
     povray libembree-dev  # the peers of bench/ (the renderer itself needs neither)
+    python3-matplotlib    # the charts of bench/accuracy.py (its CTest runs without them)
     chromium              # the browser of the web page's tests (tests/e2e), driven headless
 )
 # The web page's tests run under Node with npm (playwright-core from the npm registry, no
