@@ -207,6 +207,9 @@ def sweep_scene(name, base, args, bench, out_dir, pov_dir):
     refs = []
     for seed in (1001, 2002):
         path = os.path.join(out_dir, f"{name}-ref-seed{seed}.pfm")
+        if args.reuse_references and os.path.exists(path):
+            refs.append((path, 0.0))
+            continue
         row = bench.render([variant(base, size, seed=seed, **ref_overrides)], write=path,
                            repeat=1)[0]
         refs.append((path, float(row["time_s"])))
@@ -216,7 +219,8 @@ def sweep_scene(name, base, args, bench, out_dir, pov_dir):
     reference = os.path.join(out_dir, f"{name}-reference.pfm")
     write_pfm(reference, w, h, [(x + y) / 2 for x, y in zip(a, b)])
     log(f"[{name}] RMSE between the two reference seeds {seeds_rmse:.3g} "
-        f"(the mean's own error about {seeds_rmse / 2:.2g}); {refs[0][1]:.1f} s each")
+        f"(the mean's own error about {seeds_rmse / 2:.2g}); "
+        + (f"{refs[0][1]:.1f} s each" if refs[0][1] else "reused from an earlier run"))
 
     curves = []
 
@@ -257,6 +261,19 @@ def sweep_scene(name, base, args, bench, out_dir, pov_dir):
                   [f"{n} shadow rays" for n in lights],
                   [variant(base, size, sampler=sampler, samples=spp, adaptive=None,
                            light_samples=n) for n in lights])
+        # The budget split the other way: few shadow rays for each of many pixel samples.
+        few = 4
+        curve(f"stratified-{few}-shadow-rays", f"stratified, {few} shadow rays a sample",
+              f"Stratified pixel samples at 1 ... {spps[-1]} with the light's samples cut to "
+              f"{few}: the pixel samples average the light's noise along with the edges'.",
+              [f"{n} spp" for n in spps],
+              [variant(base, size, sampler="stratified", samples=n, adaptive=None,
+                       light_samples=few) for n in spps])
+        curve(f"adaptive-{few}-shadow-rays", f"adaptive, {few} shadow rays a sample",
+              f"render.adaptive (as above) with the light's samples cut to {few}.",
+              [f"t={t}" for t in thresholds],
+              [variant(base, size, adaptive={"threshold": t, "max_samples": args.max_spp},
+                       light_samples=few, **adaptive_base) for t in thresholds])
         for level in (0, 1, 2):
             side = 2 ** level + 1
             curve(f"adaptive-light-{level}", f"adaptive area light, level {level}",
@@ -359,7 +376,7 @@ def time_to(points, target):
 
 
 FIXED = ("random", "stratified", "sobol", "light-random", "light-stratified", "light-sobol",
-         "min_weight", "max_depth")
+         "stratified-4-shadow-rays", "min_weight", "max_depth")
 
 
 def speedups(scene):
@@ -393,7 +410,7 @@ def table(scenes):
             lines.append(f"| {m} | " + " | ".join(fmt(u["times"].get(m)) for u in ups) + " |")
         for u in ups:
             best = u["best_fixed"]
-            for m in ("adaptive", "adaptive+light"):
+            for m in ("adaptive", "adaptive+light", "adaptive-4-shadow-rays"):
                 t = u["times"].get(m)
                 if m not in u["times"]:
                     continue
@@ -493,6 +510,8 @@ def main():
     ap.add_argument("--json", default=os.path.join(ROOT, "docs", "charts", "speed-accuracy.json"))
     ap.add_argument("--charts", default=os.path.join(ROOT, "docs", "charts"))
     ap.add_argument("--no-plot", action="store_true")
+    ap.add_argument("--reuse-references", action="store_true",
+                    help="keep reference renders already in --out (same size and samples)")
     ap.add_argument("--merge", action="store_true",
                     help="keep the scenes of the existing --json that this run does not redo")
     ap.add_argument("--tiny", action="store_true")
