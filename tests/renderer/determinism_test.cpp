@@ -85,6 +85,35 @@ TEST(Determinism, AdaptiveSamplingIsPerPixelToo) {
     EXPECT_LT(whole.stats.samples, 32u * 48 * 36);
 }
 
+TEST(Determinism, AdaptiveWithOtherSamplersAndAdaptiveLightsIsPerPixelToo) {
+    for (SamplerKind sampler : {SamplerKind::random, SamplerKind::stratified}) {
+        Scene s = noisy_scene(sampler);
+        s.render.adaptive = AdaptiveSpec{0.002, 32};
+        std::get<RectLight>(s.lights[0]).adaptive = 1;
+        const World world(s);
+        const RenderResult whole = render_with(world, 64, 1);
+        const Region region{3, 17, 21, 11};
+        EXPECT_TRUE(render_with(world, 6, 2, region).image == whole.image.crop(region));
+        EXPECT_TRUE(render_with(world, 9, 2).image == whole.image);
+    }
+}
+
+TEST(Determinism, SobolAdaptivePixelAtItsLimitEqualsTheFixedCount) {
+    // Sobol' samples come from one sequence per pixel, so a pixel that adaptive sampling takes
+    // to max_samples has exactly the samples, and the value, of a fixed count of that many.
+    // With a threshold no noisy pixel meets, only pixels with no spread at all, in their own
+    // samples or against their neighbours (the open sky here), stop at the first batch, and
+    // theirs is the value every further sample would have added too.
+    Scene adaptive = noisy_scene(SamplerKind::sobol);
+    adaptive.render.adaptive = AdaptiveSpec{1e-12, 16};
+    Scene fixed = noisy_scene(SamplerKind::sobol);
+    fixed.render.samples = 16;
+    const RenderResult a = render_with(World(adaptive), 16, 2);
+    const RenderResult f = render_with(World(fixed), 16, 2);
+    EXPECT_GT(a.stats.samples, 12u * 48 * 36);  // most pixels went to the limit
+    EXPECT_TRUE(a.image == f.image);
+}
+
 TEST(Determinism, SameSceneSameSeedSameBitsOtherSeedOtherBits) {
     Scene s = noisy_scene(SamplerKind::stratified);
     const RenderResult a = render_with(World(s), 16, 2);
