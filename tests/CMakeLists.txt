@@ -68,3 +68,9 @@ add_executable(client_tests
 target_link_libraries(client_tests PRIVATE tessera::client tessera::server GTest::gtest_main
                       tessera_warnings)
 gtest_discover_tests(client_tests DISCOVERY_TIMEOUT 60)
+
+# The bench's error metrics (what the speed-against-accuracy chart measures with).
+add_executable(bench_tests bench/image_metrics_test.cpp ${PROJECT_SOURCE_DIR}/bench/image_metrics.cpp)
+target_include_directories(bench_tests PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+target_link_libraries(bench_tests PRIVATE tessera::renderer GTest::gtest_main tessera_warnings)
+gtest_discover_tests(bench_tests DISCOVERY_TIMEOUT 60)
