@@ -21,10 +21,10 @@ size:
    shadows, its adaptive area light), measured against its own converged render (+AM1 +R8),
    since its shading differs from ours in details (Blinn highlights, a left-handed image).
 
-Writes DIR (default build/accuracy): <scene>.csv (every point), time-to-rmse.md (the time each
-method needs to reach RMSE 0.01 and 0.002, and the adaptive speed-up), the chart PNGs (also
-copied to --charts, default docs/charts) and the JSON the web page reads (--json, default
-docs/charts/speed-accuracy.json). Plots need matplotlib (Debian python3-matplotlib);
+Writes DIR (default build/release/accuracy): <scene>.csv (every point), time-to-rmse.md (the
+time each method needs to reach RMSE 0.01 and 0.002, and the adaptive speed-up); into
+--charts (default docs/charts) the chart PNGs and each scene's CSV beside them; and the JSON
+the web page reads (--json, default docs/charts/speed-accuracy.json). Plots need matplotlib (Debian python3-matplotlib);
 --no-plot skips them. --tiny runs everything at a toy size, only to show that it works (CTest
 bench_accuracy_runs); it writes nothing outside --out.
 """
@@ -590,8 +590,13 @@ def main():
     with open(args.json, "w") as f:
         json.dump(data, f, indent=1)
         f.write("\n")
+    os.makedirs(args.charts, exist_ok=True)
+    if not args.tiny:  # the CSV behind each chart goes beside it
+        for s in scenes:
+            src = os.path.join(out_dir, f"{s['scene']}.csv")
+            if os.path.exists(src):
+                shutil.copyfile(src, os.path.join(args.charts, f"speed-accuracy-{s['scene']}.csv"))
     if not args.no_plot:
-        os.makedirs(args.charts, exist_ok=True)
         for s in scenes:
             path = os.path.join(args.charts, f"speed-accuracy-{s['scene']}.png")
             plot(s, path)
