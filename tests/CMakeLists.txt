@@ -10,19 +10,24 @@ endif()
 
 # One test binary per component; each test is its own ctest entry (gtest_discover_tests).
 add_executable(renderer_tests
+    renderer/adaptive_light_test.cpp
     renderer/bvh_test.cpp
     renderer/camera_test.cpp
     renderer/determinism_test.cpp
+    renderer/glass_sphere_refraction_test.cpp
     renderer/image_io_test.cpp
     renderer/image_test.cpp
     renderer/intersection_test.cpp
     renderer/nff_reader_test.cpp
     renderer/obj_reader_test.cpp
+    renderer/point_light_falloff_test.cpp
     renderer/portable_math_test.cpp
+    renderer/rect_light_convergence_test.cpp
     renderer/sampler_test.cpp
     renderer/scene_json_test.cpp
     renderer/scenes_test.cpp
     renderer/shading_test.cpp
+    renderer/silhouette_coverage_test.cpp
     renderer/spd_test.cpp
     renderer/stability_test.cpp
     renderer/terminator_test.cpp
@@ -105,4 +110,14 @@ if(NOT TESSERA_SANITIZER STREQUAL "thread")
     add_test(NAME slurm_array
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed/slurm_test.sh
                      $<TARGET_FILE:tessera> ${PROJECT_SOURCE_DIR})
+endif()
+
+if(NOT TESSERA_SANITIZER STREQUAL "thread")
+    # The bench's error metrics (what the speed-against-accuracy chart measures with).
+    add_executable(bench_tests bench/image_metrics_test.cpp
+                   ${PROJECT_SOURCE_DIR}/bench/image_metrics.cpp)
+    target_include_directories(bench_tests PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+    target_link_libraries(bench_tests PRIVATE tessera::renderer GTest::gtest_main
+                          tessera_warnings)
+    gtest_discover_tests(bench_tests DISCOVERY_TIMEOUT 60)
 endif()
