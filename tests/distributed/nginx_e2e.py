@@ -29,6 +29,10 @@ import tempfile
 import time
 import urllib.request
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                "server"))
+import raw_http  # noqa: E402  (tests/server/raw_http.py: the server as a process)
+
 TESSERA, SERVER, SOURCE = sys.argv[1], sys.argv[2], sys.argv[3]
 SCENE = os.path.join(SOURCE, "scenes", "soft-shadows.json")
 # Sanitizer builds trace several times slower: there the image is a quarter of the size.
@@ -58,37 +62,20 @@ def wait_until(predicate, seconds, what):
     fail(f"timed out after {seconds} s waiting for {what}")
 
 
-class Server:
-    """A tessera-server on a free port; its stderr (the access log) goes to a file."""
+class Server(raw_http.Server):
+    """tests/server/raw_http.py's server, one render thread, with what this test asks of it."""
 
-    def __init__(self, workdir, name):
-        self.log_path = os.path.join(workdir, f"{name}.log")
-        self.log = open(self.log_path, "w")
-        self.process = subprocess.Popen([SERVER, "--port", "0", "--threads", "1"],
-                                        stdout=subprocess.PIPE, stderr=self.log, text=True)
-        line = self.process.stdout.readline()
-        prefix = "tessera-server: listening on http://127.0.0.1:"
-        if not line.startswith(prefix):
-            fail(f"{name} did not start: {line!r}")
-        self.port = int(line[len(prefix):].rstrip("/\n"))
+    def __init__(self, name):
+        super().__init__(SERVER, "--threads", "1")
+        self.name = name
         self.url = f"http://127.0.0.1:{self.port}"
 
     def renders_answered(self):
-        with open(self.log_path) as f:
-            return sum(1 for line in f if "POST /v1/render" in line)
+        return self.stderr().count("POST /v1/render")
 
     def kill(self):
         self.process.send_signal(signal.SIGKILL)
         self.process.wait()
-
-    def stop(self):
-        if self.process.poll() is None:
-            self.process.terminate()
-            try:
-                self.process.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-        self.log.close()
 
 
 def nginx_config(workdir, servers, port):
@@ -167,7 +154,7 @@ def main():
         run([TESSERA, "render", SCENE, "-o", local], "local render")
         expected = open(local, "rb").read()
 
-        servers = [Server(workdir, f"server-{i + 1}") for i in range(3)]
+        servers = [Server(f"server-{i + 1}") for i in range(3)]
         port = free_port()
         conf = os.path.join(workdir, "nginx.conf")
         with open(conf, "w") as f:
@@ -215,7 +202,7 @@ def main():
 
         # 3. The client given the servers, one killed in the middle: the client retries.
         servers[0].stop()
-        servers[0] = Server(workdir, "server-1b")
+        servers[0] = Server("server-1b")
         direct = os.path.join(workdir, "direct-killed.png")
         stderr = render_while_killing(
             [TESSERA, "render", SCENE, *sum((["--server", s.url] for s in servers), []),
