@@ -173,7 +173,18 @@ def sigterm_under_load():
     for t in threads:
         t.start()
     jobs = [submit(server, body) for _ in range(6)]
-    wait_until(lambda: metric(server, "tessera_renders_in_flight") == 2, "renders are under way")
+
+    def accepted():
+        """Renders and jobs the server has taken: tracing, waiting, or ended."""
+        ended = 0
+        for outcome in ("done", "failed", "cancelled"):  # -1: no such sample yet
+            ended += max(0, metric(server, f'tessera_renders_total{{outcome="{outcome}"}}'))
+        return (metric(server, "tessera_renders_in_flight") +
+                metric(server, "tessera_render_queue_length") + ended)
+
+    # Every request in before the signal (a render thread may not have sent its request yet,
+    # and one sent after the signal is rightly refused).
+    wait_until(lambda: accepted() == 12, "the 6 renders and 6 jobs are taken")
     server.process.send_signal(signal.SIGTERM)
     wait_until(lambda: get(server.port, "/readyz").status == 503, "/readyz says draining")
     refused = post(server.port, "/v1/render", SMALL, JSON)

@@ -346,9 +346,20 @@ def five_at_once(port):
         t.start()
     for t in threads:
         t.join()
-    statuses = sorted(a.status if a else 0 for a, _ in results)
-    worst = max(results, key=lambda r: r[1])
-    return (worst[0] if statuses == [422] * 5 else None), worst[1]
+    # Each is refused (422), or, where parsing is slow (the sanitizer builds) and a body waits
+    # for its share of the parse budget longer than the server allows, answered 503 busy with
+    # Retry-After: the documented answer to more large scenes than it reads at once.
+    def fine(answer):
+        if answer is None:
+            return False
+        if answer.status == 503:
+            return answer.header("Retry-After") is not None and b'"busy"' in answer.body
+        return answer.status == 422
+    answers = [a for a, _ in results]
+    slowest = max(seconds for _, seconds in results)
+    refused = [a for a in answers if a is not None and a.status == 422]
+    ok = all(fine(a) for a in answers) and refused
+    return (refused[0] if ok else None), slowest
 
 
 CASES.append(Case("giant arrays", "five 24 MiB triangles of 3M vertices at once",
