@@ -13,6 +13,7 @@ option(TESSERA_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 option(TESSERA_BUILD_BENCH "Build the benchmarks" ON)
 option(TESSERA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TESSERA_FUZZ "Build the fuzz targets as libFuzzer programs (clang only; preset fuzz)" OFF)
 
 # Warnings, gathered in one target that every target links PRIVATE.
 add_library(tessera_warnings INTERFACE)
@@ -32,6 +33,16 @@ target_compile_options(tessera_fp INTERFACE -ffp-contract=off -fno-fast-math)
 
 if(TESSERA_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+if(TESSERA_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+        message(FATAL_ERROR "TESSERA_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+    endif()
+    # Everything the targets reach is instrumented for coverage, so that libFuzzer sees the
+    # parsers' branches; only the fuzz programs link libFuzzer's main (fuzz/CMakeLists.txt).
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                        -fno-omit-frame-pointer)
     add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -65,3 +76,4 @@ endif()
 if(TESSERA_BUILD_BENCH)
     add_subdirectory(bench)
 endif()
+add_subdirectory(fuzz)
