@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Runs every libFuzzer target (fuzz/*_fuzzer.cpp) for SECONDS each, one after the other, and
 # prints what each did: executions, executions per second, the coverage libFuzzer reached
-# (cov: edges, ft: features), the corpus size and the crashes found.
+# (cov: edges, ft: features), the corpus size (and its change) and the crashes found.
 #   bench/fuzz.sh [SECONDS]            (default 60 per target)
 #   FUZZ_TARGETS="obj nff" bench/fuzz.sh 30     only these targets
 #   FUZZ_JOBS=2                        build parallelism (default 2)
 # Builds the `fuzz` preset (clang, -fsanitize=fuzzer,address,undefined; -O1 -g without NDEBUG,
 # so that the library's own asserts are fuzzed too). New inputs that reach new coverage are
-# merged (libFuzzer -merge=1: only those that add coverage) into tests/fuzz/corpus/<target>/;
+# merged into tests/fuzz/corpus/<target>/, which is then minimized (libFuzzer -merge=1);
 # every crash, leak, timeout or out-of-memory input is copied to tests/fuzz/crashes/<target>/.
 # Both folders are replayed by the regular build's ctest (fuzz_replay_<target>): commit them.
 # A target stops at its first crash: fix it, keep the input, run again.
@@ -60,10 +60,18 @@ for t in $targets; do
         found="?"
     fi
 
-    # Only the new units that add coverage to the committed corpus join it.
+    # The corpus is kept minimal: the seeds (seed-*, kept by name) first, then from the old
+    # corpus and the new units only those that add coverage to what came before them.
     before=$(find "$corpus" -type f | wc -l)
-    "$binary" -merge=1 -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
-        "$corpus" "$work/new" >"$work/merge.log" 2>&1 || true
+    mkdir -p "$work/min"
+    find "$corpus" -maxdepth 1 -type f -name 'seed-*' -exec cp {} "$work/min/" \;
+    if "$binary" -merge=1 -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
+        "$work/min" "$corpus" "$work/new" >"$work/merge.log" 2>&1; then
+        find "$corpus" -maxdepth 1 -type f -delete
+        cp "$work/min/"* "$corpus/"
+    else
+        echo "$t: merge failed, corpus left as it was; see $work/merge.log" >&2
+    fi
     after=$(find "$corpus" -type f | wc -l)
 
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log" | tail -n1)

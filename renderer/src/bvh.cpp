@@ -133,8 +133,14 @@ class Builder {
     }
 
     static int bin_of(double c, double lo, double scale) {
-        const int b = static_cast<int>((c - lo) * scale);
-        return std::clamp(b, 0, kBins - 1);
+        // Clamped before the conversion: a subnormal extent makes `scale` infinite, and then
+        // (c - lo) * scale is NaN for the lowest centroid (0 * inf) or beyond int's range,
+        // which static_cast<int> may not be given (found by fuzz/obj_fuzzer; input kept in
+        // tests/fuzz/crashes/obj/). NaN goes to bin 0, where c == lo belongs.
+        const double t = (c - lo) * scale;
+        if (!(t > 0)) return 0;
+        if (t >= kBins - 1) return kBins - 1;
+        return static_cast<int>(t);
     }
 
     Split best_split(const std::uint32_t* items, const Range& range, const Aabb& bounds,
