@@ -61,11 +61,13 @@ for t in $targets; do
     fi
 
     # The corpus is kept minimal: the seeds (seed-*, kept by name) first, then from the old
-    # corpus and the new units only those that add coverage to what came before them.
+    # corpus and the new units only those that reach an edge not reached before them (edges
+    # only, -use_counters=0: every branch reached stays reached, with a few hundred files
+    # rather than the thousands that hit counts would keep).
     before=$(find "$corpus" -type f | wc -l)
     mkdir -p "$work/min"
     find "$corpus" -maxdepth 1 -type f -name 'seed-*' -exec cp {} "$work/min/" \;
-    if "$binary" -merge=1 -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
+    if "$binary" -merge=1 -use_counters=0 -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
         "$work/min" "$corpus" "$work/new" >"$work/merge.log" 2>&1; then
         find "$corpus" -maxdepth 1 -type f -delete
         cp "$work/min/"* "$corpus/"
@@ -77,7 +79,7 @@ for t in $targets; do
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log" | tail -n1)
     rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$work/log" | tail -n1)
     cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' "$work/log" | tail -n1 | awk '{print $2 "/" $4}')
-    results+=("$t ${execs:-0} ${rate:-0} ${cov:-?} $after(+$((after - before))) $found")
+    results+=("$t ${execs:-0} ${rate:-0} ${cov:-?} $after($(printf "%+d" $((after - before)))) $found")
 done
 
 echo

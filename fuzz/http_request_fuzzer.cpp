@@ -17,6 +17,8 @@
 #include <string>
 #include <string_view>
 
+#include <nlohmann/json.hpp>
+
 #include "api_error.h"
 #include "fuzz_check.h"
 #include "options.h"
@@ -70,12 +72,17 @@ class BytesStream : public httplib::Stream {
     std::string_view rest_;
 };
 
-// An error the checks return must be a refusal of the request (4xx), never a 500: that is the
-// server's promise for any input (docs/http-api.md).
-void check_refusal(const tessera::server::ApiError& e) {
+// Every refusal is a 4xx, never a 500 (the server's promise for any input, docs/http-api.md),
+// and its body is the one error shape: {"error": {"code": "...", "message": "...", ...}}.
+void refuse(Response& res, const tessera::server::ApiError& e) {
     FUZZ_CHECK(e.status >= 400 && e.status < 500);
-    FUZZ_CHECK(!e.code.empty());
-    FUZZ_CHECK(!e.message.empty());
+    tessera::server::write_error(res, e);
+    const auto body = nlohmann::json::parse(res.body, nullptr, /*allow_exceptions=*/false);
+    FUZZ_CHECK(body.is_object() && body.size() == 1 && body.contains("error"));
+    const auto& error = body["error"];
+    FUZZ_CHECK(error.is_object() && error.value("code", "") == e.code);
+    FUZZ_CHECK(error.contains("message") && error["message"].is_string() &&
+               !error["message"].get<std::string>().empty());
 }
 
 class FuzzServer : public httplib::Server {
@@ -88,17 +95,16 @@ class FuzzServer : public httplib::Server {
             // any body unread.
             body_unread_ = true;
             if (req.path != "/v1/render" && req.path != "/v1/jobs") {
-                write_error(res, tessera::server::not_found("no route " + req.path));
+                refuse(res, tessera::server::not_found("no route " + req.path));
                 return HandlerResponse::Handled;
             }
             if (req.method != "POST") {
-                write_error(res, tessera::server::method_not_allowed(req.method, req.path, "POST"));
+                refuse(res, tessera::server::method_not_allowed(req.method, req.path, "POST"));
                 return HandlerResponse::Handled;
             }
             if (auto refused = tessera::server::check_content_length(
                     req.get_header_value("Content-Length"), limits_.max_body_bytes)) {
-                check_refusal(*refused);
-                write_error(res, *refused);
+                refuse(res, *refused);
                 return HandlerResponse::Handled;
             }
             body_unread_ = false;
@@ -129,13 +135,12 @@ class FuzzServer : public httplib::Server {
         body_unread_ = true;
         auto query = tessera::server::parse_render_query(req.params);
         if (!query) {
-            check_refusal(query.error());
-            return write_error(res, query.error());
+            return refuse(res, query.error());
         }
         // read_body(): multipart refused unread, then what the handler gathers, counted
         // against the limit as it comes.
         if (req.is_multipart_form_data()) {
-            return write_error(res, tessera::server::bad_request("multipart/form-data"));
+            return refuse(res, tessera::server::bad_request("multipart/form-data"));
         }
         body_unread_ = false;
         std::string body;
@@ -148,14 +153,12 @@ class FuzzServer : public httplib::Server {
             body.append(data, length);
             return true;
         });
-        if (over)
-            return write_error(res, tessera::server::body_too_large(0, limits_.max_body_bytes));
-        if (!read) return write_error(res, tessera::server::bad_request("body cut short"));
+        if (over) return refuse(res, tessera::server::body_too_large(0, limits_.max_body_bytes));
+        if (!read) return refuse(res, tessera::server::bad_request("body cut short"));
         auto request = tessera::server::check_render_request(
             std::move(query).value(), body, req.get_header_value("Content-Type"), limits_);
         if (!request) {
-            check_refusal(request.error());
-            return write_error(res, request.error());
+            return refuse(res, request.error());
         }
         // What the render pool is handed: a region inside the image and within every limit.
         const tessera::Region& region = request->region;
