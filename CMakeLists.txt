@@ -32,8 +32,11 @@ add_library(tessera_fp INTERFACE)
 target_compile_options(tessera_fp INTERFACE -ffp-contract=off -fno-fast-math)
 
 if(TESSERA_SANITIZE)
-    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-    add_link_options(-fsanitize=address,undefined)
+    # float-cast-overflow (a double out of an int's range, or NaN, converted to int) is part of
+    # clang's "undefined" but not of GCC's: named, so that the g++ build catches it too.
+    add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                        -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 if(TESSERA_FUZZ)
     if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
