@@ -16,6 +16,7 @@ option(TESSERA_BUILD_BENCH "Build the benchmarks" ON)
 set(TESSERA_SANITIZER "" CACHE STRING
     "Sanitizers to build with: address (AddressSanitizer and UndefinedBehaviorSanitizer), thread (ThreadSanitizer), or none")
 set_property(CACHE TESSERA_SANITIZER PROPERTY STRINGS "" address thread)
+option(TESSERA_FUZZ "Build the fuzz targets as libFuzzer programs (clang only; preset fuzz)" OFF)
 
 # Warnings, gathered in one target that every target links PRIVATE.
 add_library(tessera_warnings INTERFACE)
@@ -36,14 +37,26 @@ target_compile_options(tessera_fp INTERFACE -ffp-contract=off -fno-fast-math)
 # A report fails the test that caused it: no recovery, and the error exit code of each
 # sanitizer's runtime (its options come from the environment, see CMakePresets.json).
 if(TESSERA_SANITIZER STREQUAL "address")
-    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+    # float-cast-overflow (a double out of an int's range, or NaN, converted to int) is part of
+    # clang's "undefined" but not of GCC's: named, so that the g++ build catches it too.
+    add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
                         -fno-omit-frame-pointer)
-    add_link_options(-fsanitize=address,undefined)
+    add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 elseif(TESSERA_SANITIZER STREQUAL "thread")
     add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
     add_link_options(-fsanitize=thread)
 elseif(NOT TESSERA_SANITIZER STREQUAL "")
     message(FATAL_ERROR "TESSERA_SANITIZER: ${TESSERA_SANITIZER} is not address, thread or empty")
+endif()
+if(TESSERA_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+        message(FATAL_ERROR "TESSERA_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+    endif()
+    # Everything the targets reach is instrumented for coverage, so that libFuzzer sees the
+    # parsers' branches; only the fuzz programs link libFuzzer's main (fuzz/CMakeLists.txt).
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                        -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -76,3 +89,4 @@ endif()
 if(TESSERA_BUILD_BENCH)
     add_subdirectory(bench)
 endif()
+add_subdirectory(fuzz)
