@@ -5,8 +5,9 @@ Starts 3 tessera-server processes (one render thread each) and nginx with a conf
 generated from docker/nginx.conf, then checks, byte for byte against the local render of the
 same scene:
   1. the client through nginx;
-  2. the same while one server is killed (SIGKILL) in the middle: nginx retries its tiles on
-     the others, and its error log says so;
+  2. the same while one server is killed (SIGKILL) in the middle, under the load of 4 other
+     clients: nginx retries its tiles (and theirs) on the others, its error log says so,
+     and the other clients get every answer;
   3. the client given the servers themselves while one is killed: the client retries, and
      reports each retry on stderr;
   4. the batch path: separate `--tiles N --index I` processes (one of them through nginx)
@@ -26,7 +27,9 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+import urllib.error
 import urllib.request
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
@@ -119,6 +122,47 @@ def same_bytes(path, expected, what):
     print(f"ok: {what}: identical to the local render ({len(got)} bytes)")
 
 
+class Load:
+    """4 clients sending small renders through `url` until stopped; any answer but 200, or 503
+    with Retry-After, fails the test."""
+
+    BODY = json.dumps({"image": {"width": 16, "height": 12},
+                       "objects": [{"type": "sphere", "center": [0, 0, 3], "radius": 1}]}).encode()
+
+    def __init__(self, url):
+        self.url, self.ok, self.busy, self.errors = url, 0, 0, []
+        self.stopping = threading.Event()
+        self.threads = [threading.Thread(target=self.client) for _ in range(4)]
+        for t in self.threads:
+            t.start()
+
+    def client(self):
+        while not self.stopping.is_set():
+            request = urllib.request.Request(self.url + "/v1/render", data=self.BODY)
+            try:
+                with urllib.request.urlopen(request, timeout=60) as r:
+                    if r.read()[:8] == b"\x89PNG\r\n\x1a\n":
+                        self.ok += 1
+                    else:
+                        self.errors.append("an answer that is not a PNG")
+            except urllib.error.HTTPError as e:
+                if e.code == 503 and e.headers.get("Retry-After"):
+                    self.busy += 1
+                else:
+                    self.errors.append(f"{e.code} {e.read()[:200]!r}")
+            except OSError as e:
+                self.errors.append(repr(e))
+
+    def stop(self):
+        self.stopping.set()
+        for t in self.threads:
+            t.join()
+        if self.errors:
+            fail(f"the other clients got {len(self.errors)} errors, e.g. {self.errors[0]}")
+        if self.ok == 0:
+            fail("the other clients got no render through")
+
+
 def render_while_killing(args, victim, what):
     """Starts the client, SIGKILLs `victim` once it has answered a few tiles, waits."""
     client = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -185,12 +229,18 @@ def main():
             fail("nginx did not spread the tiles over the 3 servers: "
                  f"{[s.renders_answered() for s in servers]}")
 
-        # 2. Through nginx, one server killed in the middle: nginx retries its tiles.
+        # 2. Through nginx, one server killed in the middle, while other clients keep sending
+        # small renders through nginx too: nginx retries the tiles, and the other clients see
+        # only answers (a 503 with Retry-After at worst).
         killed = os.path.join(workdir, "nginx-killed.png")
+        load = Load(balancer)
         stderr = render_while_killing(
             [TESSERA, "render", SCENE, "--server", balancer, "--tile", TILE, "--parallel", "6",
              "-o", killed], servers[0], "through nginx with a server killed")
+        load.stop()
         same_bytes(killed, expected, "through nginx with a server killed")
+        print(f"ok: {load.ok} small renders of 4 other clients answered meanwhile, "
+              f"{load.busy} of them 503 with Retry-After")
         dead = f"127.0.0.1:{servers[0].port}"
         retried = [line for line in open(error_log) if dead in line and "upstream" in line]
         if not retried:
