@@ -75,7 +75,7 @@ std::string error_message(const httplib::Response& r) {
 }
 
 class Scheduler {
-public:
+  public:
     Scheduler(std::string_view scene_text, const Scene& scene, const DistributedOptions& o)
         : text_(scene_text), o_(o) {
         region_ = o.region.value_or(Region{0, 0, scene.image.width, scene.image.height});
@@ -85,13 +85,15 @@ public:
         down_until_.assign(o.servers.size(), Clock::time_point{});
         backoff_.assign(o.servers.size(), 0.0);
         result_.servers.resize(o.servers.size());
-        for (std::size_t s = 0; s < o.servers.size(); ++s) result_.servers[s].url = o.servers[s];
+        for (std::size_t s = 0; s < o.servers.size(); ++s)
+            result_.servers[s].url = o.servers[s];
         for (std::size_t t = 0; t < tiles_.size(); ++t) {
             pending_.push_back({t, 0, std::vector<bool>(o.servers.size(), false)});
         }
         if (o.format == ImageFormat::png) {
             rgb8_ = {region_.width, region_.height,
-                     std::vector<std::uint8_t>(static_cast<std::size_t>(region_.width) * region_.height * 3)};
+                     std::vector<std::uint8_t>(static_cast<std::size_t>(region_.width) *
+                                               region_.height * 3)};
         } else {
             floats_ = Image(region_.width, region_.height);
         }
@@ -101,11 +103,14 @@ public:
         const auto start = Clock::now();
         start_ = start;
         const int workers = std::max(
-            1, std::min<int>(o_.parallel > 0 ? o_.parallel : 2 * static_cast<int>(o_.servers.size()),
-                             static_cast<int>(tiles_.size())));
+            1,
+            std::min<int>(o_.parallel > 0 ? o_.parallel : 2 * static_cast<int>(o_.servers.size()),
+                          static_cast<int>(tiles_.size())));
         std::vector<std::thread> pool;
-        for (int w = 0; w < workers; ++w) pool.emplace_back([this] { work(); });
-        for (auto& t : pool) t.join();
+        for (int w = 0; w < workers; ++w)
+            pool.emplace_back([this] { work(); });
+        for (auto& t : pool)
+            t.join();
         if (error_) return Unexpected{*error_};
         const auto stitch_start = Clock::now();
         result_.image = o_.format == ImageFormat::png ? encode_png(rgb8_) : encode_pfm(floats_);
@@ -115,7 +120,7 @@ public:
         return std::move(result_);
     }
 
-private:
+  private:
     // A worker: takes the next tile, sends it to the least busy server it has not failed on,
     // puts it back for another server on a retryable failure.
     void work() {
@@ -171,9 +176,11 @@ private:
                 if (a.unreachable) {
                     // Rest a server that did not answer: 0.5 s, doubling to 2 s, so that a dead
                     // one is tried now and then rather than given every tile.
-                    backoff_[server] = std::min(2.0, backoff_[server] > 0 ? 2 * backoff_[server] : 0.5);
+                    backoff_[server] =
+                        std::min(2.0, backoff_[server] > 0 ? 2 * backoff_[server] : 0.5);
                     down_until_[server] =
-                        Clock::now() + std::chrono::milliseconds(static_cast<int>(1000 * backoff_[server]));
+                        Clock::now() +
+                        std::chrono::milliseconds(static_cast<int>(1000 * backoff_[server]));
                 }
                 const Region& r = tiles_[p.tile];
                 const std::string what = "tile " + std::to_string(r.x) + "," + std::to_string(r.y) +
@@ -218,8 +225,8 @@ private:
             }
             if (best < n) return best;
         }
-        return static_cast<std::size_t>(
-            std::min_element(down_until_.begin(), down_until_.end()) - down_until_.begin());
+        return static_cast<std::size_t>(std::min_element(down_until_.begin(), down_until_.end()) -
+                                        down_until_.begin());
     }
 
     std::unique_ptr<httplib::Client> make_client(const std::string& url) const {
@@ -237,9 +244,9 @@ private:
     Attempt attempt(httplib::Client& client, const Region& r) {
         Attempt a;
         const std::string path = std::string("/v1/render?format=") +
-                                 (o_.format == ImageFormat::png ? "png" : "pfm") + "&region=" +
-                                 std::to_string(r.x) + "," + std::to_string(r.y) + "," +
-                                 std::to_string(r.width) + "," + std::to_string(r.height);
+                                 (o_.format == ImageFormat::png ? "png" : "pfm") +
+                                 "&region=" + std::to_string(r.x) + "," + std::to_string(r.y) +
+                                 "," + std::to_string(r.width) + "," + std::to_string(r.height);
         const auto start = Clock::now();
         const auto res = client.Post(path, std::string(text_), content_type_.c_str());
         a.request_s = seconds_since(start);
@@ -276,9 +283,11 @@ private:
             const auto tile = decode_png(body);
             ok = tile && tile->width == r.width && tile->height == r.height;
             for (int y = 0; ok && y < r.height; ++y) {
-                std::copy_n(&tile->rgb[static_cast<std::size_t>(y) * r.width * 3], r.width * 3,
-                            &rgb8_.rgb[(static_cast<std::size_t>(r.y - region_.y + y) * region_.width +
-                                        (r.x - region_.x)) * 3]);
+                std::copy_n(
+                    &tile->rgb[static_cast<std::size_t>(y) * r.width * 3], r.width * 3,
+                    &rgb8_.rgb[(static_cast<std::size_t>(r.y - region_.y + y) * region_.width +
+                                (r.x - region_.x)) *
+                               3]);
             }
         } else {
             const auto tile = decode_pfm(body);
@@ -311,9 +320,8 @@ private:
 
 }  // namespace
 
-Expected<DistributedResult, DistributedError> render_distributed(std::string_view scene_text,
-                                                                 const Scene& scene,
-                                                                 const DistributedOptions& options) {
+Expected<DistributedResult, DistributedError> render_distributed(
+    std::string_view scene_text, const Scene& scene, const DistributedOptions& options) {
     if (options.servers.empty()) return Unexpected{DistributedError{false, "no server given"}};
     const Region whole{0, 0, scene.image.width, scene.image.height};
     if (options.region && !options.region->fits_inside(whole.width, whole.height)) {
