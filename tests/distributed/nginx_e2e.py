@@ -28,13 +28,13 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 import urllib.error
 import urllib.request
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "server"))
 import raw_http  # noqa: E402  (tests/server/raw_http.py: the server as a process)
+from raw_http import wait_until  # noqa: E402
 
 TESSERA, SERVER, SOURCE = sys.argv[1], sys.argv[2], sys.argv[3]
 SCENE = os.path.join(SOURCE, "scenes", "soft-shadows.json")
@@ -54,15 +54,6 @@ def free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-def wait_until(predicate, seconds, what):
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if predicate():
-            return
-        time.sleep(0.05)
-    fail(f"timed out after {seconds} s waiting for {what}")
 
 
 class Server(raw_http.Server):
@@ -166,8 +157,8 @@ class Load:
 def render_while_killing(args, victim, what):
     """Starts the client, SIGKILLs `victim` once it has answered a few tiles, waits."""
     client = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    wait_until(lambda: victim.renders_answered() >= 5 or client.poll() is not None, 120,
-               f"{what}: the victim's first tiles")
+    wait_until(lambda: victim.renders_answered() >= 5 or client.poll() is not None,
+               f"{what}: the victim's first tiles", 120)
     if client.poll() is not None:
         fail(f"{what}: the render ended before the victim could be killed")
     victim.kill()
@@ -218,7 +209,7 @@ def main():
                     return r.status == 200
             except OSError:
                 return False
-        wait_until(ready, 30, "nginx to answer /readyz")
+        wait_until(ready, "nginx answers /readyz", 30)
 
         # 1. Through nginx.
         via = os.path.join(workdir, "via-nginx.png")
@@ -292,4 +283,7 @@ def main():
         shutil.rmtree(workdir, ignore_errors=True)
 
 
-main()
+try:
+    main()
+except raw_http.Failure as e:
+    fail(str(e))

@@ -19,10 +19,9 @@ import signal
 import socket
 import sys
 import threading
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from raw_http import HANG, Failure, Server, build, exchange, get, post  # noqa: E402
+from raw_http import HANG, Failure, Server, build, exchange, get, post, wait_until  # noqa: E402
 
 SERVER = sys.argv[1]
 JSON = ["Content-Type: application/json"]
@@ -54,15 +53,6 @@ def metric(server, sample):
     text = get(server.port, "/metrics").body.decode()
     m = re.search(r"^" + re.escape(sample) + r" (\S+)$", text, re.M)
     return float(m.group(1)) if m else -1
-
-
-def wait_until(condition, what):
-    deadline = time.monotonic() + HANG
-    while time.monotonic() < deadline:
-        if condition():
-            return
-        time.sleep(0.02)
-    fail(f"timed out waiting until {what}")
 
 
 def job_state(server, job):

@@ -19,6 +19,17 @@ class Failure(Exception):
     pass
 
 
+def wait_until(condition, what, seconds=None):
+    """Polls `condition` until it holds; Failure after `seconds` (default HANG)."""
+    seconds = HANG if seconds is None else seconds
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        time.sleep(0.02)
+    raise Failure(f"timed out after {seconds} s waiting until {what}")
+
+
 def clean_env(**extra):
     env = {k: v for k, v in os.environ.items() if not k.startswith("TESSERA_")}
     env.update(extra)
