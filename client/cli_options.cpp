@@ -188,29 +188,6 @@ Expected<int, std::string> parse_int(std::string_view flag, std::string_view tex
     return value;
 }
 
-Expected<Region, std::string> parse_region(std::string_view text) {
-    const std::string head = "--region " + std::string(text) + ": ";
-    std::vector<int> parts;
-    std::size_t start = 0;
-    while (true) {
-        const std::size_t comma = std::min(text.find(',', start), text.size());
-        const std::string_view part = text.substr(start, comma - start);
-        int value = 0;
-        const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), value);
-        if (part.empty() || ec != std::errc() || end != part.data() + part.size()) {
-            return Unexpected{head + "expected x,y,w,h (four integers)"};
-        }
-        parts.push_back(value);
-        if (comma == text.size()) break;
-        start = comma + 1;
-    }
-    if (parts.size() != 4) return Unexpected{head + "expected x,y,w,h (four integers)"};
-    const Region r{parts[0], parts[1], parts[2], parts[3]};
-    if (r.x < 0 || r.y < 0) return Unexpected{head + "x and y must be at least 0"};
-    if (r.width < 1 || r.height < 1) return Unexpected{head + "w and h must be at least 1"};
-    return r;
-}
-
 Expected<ImageFormat, std::string> parse_format(std::string_view text) {
     if (text == "png") return ImageFormat::png;
     if (text == "pfm") return ImageFormat::pfm;
@@ -270,8 +247,8 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
             format = *f;
         } else if (name == "--region") {
             if (r.region) return in.error("--region given twice");
-            auto region = parse_region(text);
-            if (!region) return in.error(region.error());
+            auto region = tessera::parse_region(text);
+            if (!region) return in.error("--region " + std::string(text) + ": " + region.error());
             r.region = *region;
             r.region_text = std::string(text);
         } else if (name == "--threads") {

@@ -13,6 +13,7 @@ add_library(tessera_renderer STATIC
     src/obj_reader.cpp
     src/pixel_block.cpp
     src/polygon_shape.cpp
+    src/region.cpp
     src/render.cpp
     src/sampler.cpp
     src/scene.cpp

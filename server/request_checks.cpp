@@ -26,29 +26,12 @@ std::string media_type(std::string_view content_type) {
     return lower;
 }
 
-Expected<Region, ApiError> parse_region(std::string_view text) {
-    const auto refuse = [&](const std::string& why) {
-        return Unexpected{bad_request("region=" + std::string(text) + ": " + why)};
-    };
-    std::vector<int> parts;
-    std::size_t start = 0;
-    while (true) {
-        const std::size_t comma = std::min(text.find(',', start), text.size());
-        const std::string_view part = text.substr(start, comma - start);
-        int value = 0;
-        const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), value);
-        if (part.empty() || ec != std::errc() || end != part.data() + part.size()) {
-            return refuse("expected x,y,w,h (four integers)");
-        }
-        parts.push_back(value);
-        if (comma == text.size()) break;
-        start = comma + 1;
-    }
-    if (parts.size() != 4) return refuse("expected x,y,w,h (four integers)");
-    const Region r{parts[0], parts[1], parts[2], parts[3]};
-    if (r.x < 0 || r.y < 0) return refuse("x and y must be at least 0");
-    if (r.width < 1 || r.height < 1) return refuse("w and h must be at least 1");
-    return r;
+// A region= value, refused with the text and the reason.
+Expected<Region, ApiError> parse_region_param(std::string_view text) {
+    auto region = parse_region(text);
+    if (!region)
+        return Unexpected{bad_request("region=" + std::string(text) + ": " + region.error())};
+    return *region;
 }
 
 std::string with_flag(std::int64_t limit, std::string_view flag) {
@@ -72,7 +55,7 @@ Expected<RenderQuery, ApiError> parse_render_query(const QueryParams& params) {
                 return Unexpected{bad_request("format=" + value + ": must be png or pfm")};
             }
         } else if (key == "region") {
-            auto region = parse_region(value);
+            auto region = parse_region_param(value);
             if (!region) return Unexpected{region.error()};
             query.region = *region;
             query.region_text = value;

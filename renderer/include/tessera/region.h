@@ -2,6 +2,10 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "tessera/expected.h"
 
 namespace tessera {
 
@@ -24,5 +28,10 @@ struct Region {
     }
     friend bool operator==(const Region&, const Region&) = default;
 };
+
+// "x,y,w,h" (four decimal integers, x, y >= 0, w, h >= 1), as the CLI's --region and the
+// HTTP API's region= take it; the error is the reason alone, for the caller to prefix with
+// where the text came from. Whether it fits an image is the caller's to check.
+Expected<Region, std::string> parse_region(std::string_view text);
 
 }  // namespace tessera
