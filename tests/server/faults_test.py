@@ -21,18 +21,10 @@ import sys
 import threading
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from raw_http import HANG, Failure, Server, build, exchange, get, post, wait_until  # noqa: E402
+from raw_http import (HANG, JSON, Failure, Server, build, check, exchange, fail, get,  # noqa: E402
+                      post, wait_until)
 
 SERVER = sys.argv[1]
-JSON = ["Content-Type: application/json"]
-
-
-def check(what):
-    print(f"check: {what}", flush=True)
-
-
-def fail(why):
-    raise Failure(why)
 
 
 def scene(width, height, samples):

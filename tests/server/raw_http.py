@@ -19,6 +19,18 @@ class Failure(Exception):
     pass
 
 
+JSON = ["Content-Type: application/json"]
+
+
+def check(what):
+    """Names the check that follows, as the test's output."""
+    print(f"check: {what}", flush=True)
+
+
+def fail(why):
+    raise Failure(why)
+
+
 def wait_until(condition, what, seconds=None):
     """Polls `condition` until it holds; Failure after `seconds` (default HANG)."""
     seconds = HANG if seconds is None else seconds

@@ -24,18 +24,9 @@ import socket
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from raw_http import Failure, Server, build, exchange, get, post  # noqa: E402
+from raw_http import JSON, Failure, Server, build, check, exchange, fail, get, post  # noqa: E402
 
 SERVER = sys.argv[1]
-JSON = ["Content-Type: application/json"]
-
-
-def check(what):
-    print(f"check: {what}", flush=True)
-
-
-def fail(why):
-    raise Failure(why)
 
 
 def listening_sockets(pid):
