@@ -30,10 +30,13 @@ def load(name):
         return list(yaml.safe_load_all(f))
 
 
+SERVER_HELP = subprocess.run([SERVER, "--help"], capture_output=True, text=True,
+                             check=True).stdout
+
+
 def server_default(flag):
     """The default of a tessera-server flag, as its --help states it."""
-    text = subprocess.run([SERVER, "--help"], capture_output=True, text=True, check=True).stdout
-    line = next(line for line in text.splitlines() if line.lstrip().startswith(flag + " "))
+    line = next(line for line in SERVER_HELP.splitlines() if line.lstrip().startswith(flag + " "))
     return int(re.search(r"\(default (\d+)", line).group(1))
 
 
