@@ -41,10 +41,14 @@ LONG = scene(256, 256, 4096)  # minutes of tracing; its tile rows are short
 SMALL = scene(8, 8, 1)
 
 
-def metric(server, sample):
+def metrics(server):
+    """One /metrics snapshot: sample name -> value (sums over one read cannot tear)."""
     text = get(server.port, "/metrics").body.decode()
-    m = re.search(r"^" + re.escape(sample) + r" (\S+)$", text, re.M)
-    return float(m.group(1)) if m else -1
+    return {m.group(1): float(m.group(2)) for m in re.finditer(r"^(\S+) (\S+)$", text, re.M)}
+
+
+def metric(server, sample):
+    return metrics(server).get(sample, -1)
 
 
 def job_state(server, job):
@@ -158,11 +162,11 @@ def sigterm_under_load():
 
     def accepted():
         """Renders and jobs the server has taken: tracing, waiting, or ended."""
-        ended = 0
-        for outcome in ("done", "failed", "cancelled"):  # -1: no such sample yet
-            ended += max(0, metric(server, f'tessera_renders_total{{outcome="{outcome}"}}'))
-        return (metric(server, "tessera_renders_in_flight") +
-                metric(server, "tessera_render_queue_length") + ended)
+        now = metrics(server)
+        ended = sum(now.get(f'tessera_renders_total{{outcome="{outcome}"}}', 0)
+                    for outcome in ("done", "failed", "cancelled"))
+        return (now.get("tessera_renders_in_flight", 0) +
+                now.get("tessera_render_queue_length", 0) + ended)
 
     # Every request in before the signal (a render thread may not have sent its request yet,
     # and one sent after the signal is rightly refused).
@@ -173,8 +177,9 @@ def sigterm_under_load():
     if refused.status != 503 or refused.json()["error"]["code"] != "draining":
         fail(f"new work during the drain: {refused.status}")
     for job in jobs:
-        wait_until(lambda: job_state(server, job)["state"] != "running" and
-                   job_state(server, job)["state"] != "queued", f"job {job} ends")
+        # One status read per try: two reads could see "queued" then "running" and pass.
+        wait_until(lambda: job_state(server, job)["state"] not in ("queued", "running"),
+                   f"job {job} ends")
         if job_state(server, job)["state"] != "done":
             fail(f"job {job} did not finish: {job_state(server, job)}")
         if not png_whole(get(server.port, f"/v1/jobs/{job}/image").body):
