@@ -1,17 +1,21 @@
 #!/usr/bin/env python3
 """Speed against accuracy: one command that measures every method that trades time for error.
 
-    bench/accuracy.py [--size WxH] [--ref-samples N] [--max-spp N] [--threads N]
-                      [--out DIR] [--json FILE] [--charts DIR] [--no-plot] [--tiny]
+    bench/accuracy.py [--size WxH] [--ref-samples N] [--max-spp N] [--point-budget S]
+                      [--threads N] [--out DIR] [--json FILE] [--charts DIR] [--no-plot] [--tiny]
 
-For each scene (scenes/soft-shadows.json, scenes/glass.json, scenes/whitted.json) at a small
-size:
+For each scene (scenes/soft-shadows.json, scenes/glass.json, scenes/whitted.json) at its own
+size (or --size):
 1. A converged reference: the scene rendered twice with `--ref-samples` Sobol' samples per pixel
-   and two different seeds (and, for glass, max_depth 40 and min_weight 1e-7, so that the
-   reference has the bounces the sweeps leave out). The RMSE between the two renders is the
-   reference's own noise; their mean is the reference (its noise about half that).
+   and two different seeds, its area lights cut to 4 shadow rays a sample (a pixel's shadow
+   rays are one Sobol' sequence, so that is 4 x --ref-samples of them, stratified), and, for
+   glass, max_depth 40 and min_weight 1e-7, so that the reference has the bounces the sweeps
+   leave out. The RMSE between the two renders is the reference's own noise; their mean is
+   the reference (its noise about half that).
 2. The sweeps, each point timed (best of a few runs, the library's own clock) and measured
-   (RMSE, relative MSE, 99th-percentile pixel error) against the reference:
+   (RMSE, relative MSE, 99th-percentile pixel error) against the reference; a sweep stops
+   after its first point that takes longer than --point-budget seconds (the rest would only
+   cost more):
    pixel samplers random / stratified / sobol at 1, 2, 4 ... --max-spp samples per pixel;
    area-light samplers at 1 ... 256 shadow rays (4 pixel samples); adaptive sampling over a
    range of thresholds; adaptive area lights (levels 0 to 2, then together with adaptive
@@ -46,6 +50,8 @@ import tempfile
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TARGETS = (0.01, 0.002)  # the RMSE levels of the time-to-accuracy table
 GLASS_REF_MIN_WEIGHT = 1e-7
+REF_LIGHT_SAMPLES = 4  # shadow rays per camera sample in the references
+THRESHOLDS = [0.032, 0.016, 0.008, 0.004, 0.002, 0.001, 0.0005, 0.00025]
 DEFAULT_SCENES = "soft-shadows,glass,whitted"
 
 
@@ -197,8 +203,9 @@ def point(row, setting):
 
 
 def sweep_scene(name, base, args, bench, out_dir, pov_dir):
-    size = args.size
-    ref_overrides = {"sampler": "sobol", "samples": args.ref_samples, "adaptive": None}
+    size = args.size or (base["image"]["width"], base["image"]["height"])
+    ref_overrides = {"sampler": "sobol", "samples": args.ref_samples, "adaptive": None,
+                     "light_samples": REF_LIGHT_SAMPLES}
     if name == "glass":
         # Not min_weight 0: the glass box's rays split at every face, and without a cut-off
         # their tree grows as 2^depth. 1e-7 is far below what an 8-bit or float image shows.
@@ -225,8 +232,11 @@ def sweep_scene(name, base, args, bench, out_dir, pov_dir):
     curves = []
 
     def curve(method, label, description, settings, scenes):
-        rows = bench.render(scenes, reference=reference)
-        pts = [point(r, s) for r, s in zip(rows, settings)]
+        pts = []
+        for setting, scene in zip(settings, scenes):
+            pts.append(point(bench.render([scene], reference=reference)[0], setting))
+            if pts[-1]["time_s"] > args.point_budget:
+                break  # the sweep's later points only cost more
         curves.append({"method": method, "label": label, "description": description,
                        "points": pts})
         best = min(pts, key=lambda p: p["rmse"])
@@ -240,14 +250,15 @@ def sweep_scene(name, base, args, bench, out_dir, pov_dir):
         curve(sampler, label, text, [f"{n} spp" for n in spps],
               [variant(base, size, sampler=sampler, samples=n, adaptive=None) for n in spps])
 
-    thresholds = [0.1, 0.05, 0.025, 0.0125, 0.00625, 0.003, 0.0015][: args.thresholds]
+    thresholds = THRESHOLDS[: args.thresholds]
     adaptive_base = dict(sampler="sobol", samples=4 if args.max_spp >= 4 else 1)
+    most = 4 * args.max_spp  # the adaptive pixels' max_samples
     curve("adaptive", "adaptive (Sobol', threshold t)",
           f"render.adaptive: {adaptive_base['samples']} Sobol' samples per pixel, then more, up "
-          f"to {args.max_spp}, only while a pixel's estimated error (its own spread pooled with "
-          "its neighbours') is above t.",
+          f"to {most}, only while the error a pixel's next batch is expected to remove (from "
+          "its own spread pooled with its neighbours') is above t.",
           [f"t={t}" for t in thresholds],
-          [variant(base, size, adaptive={"threshold": t, "max_samples": args.max_spp},
+          [variant(base, size, adaptive={"threshold": t, "max_samples": most},
                    **adaptive_base) for t in thresholds])
 
     has_rect = any(l.get("type") == "rect" for l in base.get("lights", []))
@@ -272,7 +283,7 @@ def sweep_scene(name, base, args, bench, out_dir, pov_dir):
         curve(f"adaptive-{few}-shadow-rays", f"adaptive, {few} shadow rays a sample",
               f"render.adaptive (as above) with the light's samples cut to {few}.",
               [f"t={t}" for t in thresholds],
-              [variant(base, size, adaptive={"threshold": t, "max_samples": args.max_spp},
+              [variant(base, size, adaptive={"threshold": t, "max_samples": most},
                        light_samples=few, **adaptive_base) for t in thresholds])
         for level in (0, 1, 2):
             side = 2 ** level + 1
@@ -286,7 +297,7 @@ def sweep_scene(name, base, args, bench, out_dir, pov_dir):
         curve("adaptive+light", "adaptive sampling and adaptive area light",
               "render.adaptive (as above) with the light's adaptive 1: both savings together.",
               [f"t={t}" for t in thresholds],
-              [variant(base, size, adaptive={"threshold": t, "max_samples": args.max_spp},
+              [variant(base, size, adaptive={"threshold": t, "max_samples": most},
                        light_adaptive=1, **adaptive_base) for t in thresholds])
 
     if name == "glass":
@@ -349,7 +360,8 @@ def sweep_scene(name, base, args, bench, out_dir, pov_dir):
         "reference": {"samples": args.ref_samples * 2, "sampler": "sobol",
                       "seeds_rmse": float(f"{seeds_rmse:.3g}"),
                       "note": f"mean of two renders of {args.ref_samples} spp with different "
-                              "seeds; seeds_rmse is the RMSE between them"
+                              f"seeds, {REF_LIGHT_SAMPLES} shadow rays a sample; seeds_rmse is "
+                              "the RMSE between them"
                               + (f"; max_depth 40, min_weight {GLASS_REF_MIN_WEIGHT}"
                                  if name == "glass" else "")},
         "curves": curves,
@@ -498,11 +510,14 @@ def shape_errors(ours, fixture, where=""):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--size", default="80x60")
-    ap.add_argument("--ref-samples", type=int, default=512)
+    ap.add_argument("--size", default=None, help="WxH; default: each scene's own size")
+    ap.add_argument("--ref-samples", type=int, default=1024)
     ap.add_argument("--max-spp", type=int, default=256)
     ap.add_argument("--max-light", type=int, default=256)
-    ap.add_argument("--thresholds", type=int, default=7, help="how many adaptive thresholds")
+    ap.add_argument("--point-budget", type=float, default=30,
+                    help="a sweep stops after a point that takes longer (seconds)")
+    ap.add_argument("--thresholds", type=int, default=len(THRESHOLDS),
+                    help="how many adaptive thresholds")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--scenes", default=DEFAULT_SCENES)
     ap.add_argument("--build-dir", default=os.path.join(ROOT, "build", "release"))
@@ -521,7 +536,7 @@ def main():
     if args.tiny:
         args.size, args.ref_samples, args.max_spp, args.max_light, args.thresholds = (
             "16x12", 16, 4, 4, 2)
-    args.size = tuple(int(v) for v in args.size.split("x"))
+    args.size = tuple(int(v) for v in args.size.split("x")) if args.size else None
     out_dir = args.out or os.path.join(args.build_dir, "accuracy")
     os.makedirs(out_dir, exist_ok=True)
     if args.tiny:  # nothing outside --out
@@ -578,7 +593,8 @@ def main():
     data = {
         "generated": datetime.date.today().isoformat(),
         "machine": f"{platform.machine()} {os.cpu_count()} CPUs, {args.threads} render threads, "
-                   f"shared; bench/accuracy.py --size {args.size[0]}x{args.size[1]}",
+                   "shared; bench/accuracy.py"
+                   + (f" --size {args.size[0]}x{args.size[1]}" if args.size else ""),
         "scenes": scenes,
     }
     os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)

@@ -13,6 +13,7 @@ add_executable(renderer_tests
     renderer/adaptive_light_test.cpp
     renderer/bvh_test.cpp
     renderer/camera_test.cpp
+    renderer/adaptive_sampling_test.cpp
     renderer/determinism_test.cpp
     renderer/glass_sphere_refraction_test.cpp
     renderer/image_io_test.cpp

@@ -30,6 +30,7 @@ struct PixelEstimate {
     int group_size = 1;  // samples per group
     Color partial;       // the sum of the samples of the group being filled
     int partial_n = 0;
+    std::uint64_t rays = 0;  // traced for its samples (at least the camera rays)
 
     PixelEstimate() = default;
     PixelEstimate(const RenderSettings& s, int px, int py)
@@ -101,11 +102,17 @@ void add_samples(const WorldData& w, Tracer& tracer, PixelEstimate* const* activ
             rays[i] = w.camera.ray(p.x + q.x, p.y + q.y);
         }
         closest_hits(w, rays, n_active, hits, found);
+        // The lights' patterns follow the camera's: one per batch, or with sobol one
+        // progressive sequence per pixel (SampleKey).
+        const bool sobol = w.settings.sampler == SamplerKind::sobol;
+        const SampleKey slot{0, sobol ? 0 : batch, sobol ? k : k - first, sobol ? 1 : count};
         for (int i = 0; i < n_active; ++i) {
             PixelEstimate& p = *active[i];
-            p.add(tracer.shade_camera(rays[i], found[i] ? &hits[i] : nullptr,
-                                      hash(p.key, static_cast<std::uint64_t>(p.n))),
-                  track);
+            SampleKey key = slot;
+            key.path = p.key;
+            const std::uint64_t before = tracer.rays();
+            p.add(tracer.shade_camera(rays[i], found[i] ? &hits[i] : nullptr, key), track);
+            p.rays += tracer.rays() - before;
         }
     }
 }
@@ -132,13 +139,20 @@ void refine(const WorldData& w, Tracer& tracer, PixelEstimate* pixels, const dou
     const RenderSettings& s = w.settings;
     const int limit = s.adaptive->max_samples;
     const double threshold = s.adaptive->threshold;
-    // The pooled variance of pixel_block.h: the prior counts as `samples` samples, so it
-    // decides the first rounds and the pixel's own spread the later ones.
+    // The rays of a plain sample: a camera ray that meets a lit surface, and its shadow rays.
+    double plain_rays = 1;
+    for (const LightSource& l : w.lights)
+        plain_rays += l.samples;
+    // The rule of pixel_block.h: the squared error the next batch is expected to remove,
+    // per plain sample's worth of rays, against threshold^2. The pooled variance weighs the
+    // prior as `samples` samples after the first batch, fading as samples^2 / n.
     const auto settled = [&](const PixelEstimate& p, double pixel_prior) {
         if (p.n >= limit) return true;
-        const double n = p.n, n0 = s.samples;
-        const double variance = (n * p.variance() + n0 * pixel_prior) / (n + n0);
-        return std::sqrt(variance / n) <= threshold;
+        const double n = p.n, n0 = s.samples, b = std::min(s.samples, limit - p.n);
+        const double w0 = n0 * n0 / n;
+        const double variance = (n * p.variance() + w0 * pixel_prior) / (n + w0);
+        const double cost = static_cast<double>(p.rays) / n / plain_rays;
+        return (variance / n - variance / (n + b)) / cost <= threshold * threshold;
     };
     PixelEstimate* active[kBlockSide * kBlockSide];
     for (std::uint64_t batch = 1;; ++batch) {

@@ -36,17 +36,19 @@ std::uint32_t mix_masked(std::uint32_t i, std::uint32_t w, std::uint64_t key) {
     return i & w;
 }
 
+// Bits in the opposite order; the byte swap is one instruction.
 std::uint32_t reverse_bits(std::uint32_t x) {
     x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
     x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
     x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
-    x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
-    return (x >> 16) | (x << 16);
+    return __builtin_bswap32(x);  // GCC and Clang; std::byteswap is C++23
 }
 
 // The second Sobol' dimension (primitive polynomial x + 1: direction numbers v_1 = 1/2,
 // v_k = v_{k-1} xor v_{k-1} / 2) as four tables of 256: the xor of the direction numbers
-// selected by each byte of the index.
+// selected by each byte of the index. `Reversed` keeps the direction numbers bit-reversed,
+// which is the form the Owen scramble works on.
+template <bool Reversed>
 struct SobolDim1Tables {
     std::uint32_t t[4][256];
     constexpr SobolDim1Tables() : t{} {
@@ -54,6 +56,14 @@ struct SobolDim1Tables {
         v[0] = 1u << 31;
         for (int k = 1; k < 32; ++k)
             v[k] = v[k - 1] ^ (v[k - 1] >> 1);
+        if (Reversed) {
+            for (std::uint32_t& d : v) {
+                std::uint32_t r = 0;
+                for (int j = 0; j < 32; ++j)
+                    r |= ((d >> j) & 1u) << (31 - j);
+                d = r;
+            }
+        }
         for (int b = 0; b < 4; ++b) {
             for (std::uint32_t byte = 0; byte < 256; ++byte) {
                 std::uint32_t x = 0;
@@ -64,9 +74,13 @@ struct SobolDim1Tables {
             }
         }
     }
-    constexpr const std::uint32_t* operator[](int b) const { return t[b]; }
+    // Point i of the dimension.
+    constexpr std::uint32_t operator()(std::uint32_t i) const {
+        return t[0][i & 0xffu] ^ t[1][(i >> 8) & 0xffu] ^ t[2][(i >> 16) & 0xffu] ^ t[3][i >> 24];
+    }
 };
-constexpr SobolDim1Tables kSobolDim1;
+constexpr SobolDim1Tables<false> kSobolDim1;
+constexpr SobolDim1Tables<true> kSobolDim1Reversed;
 
 // A permutation of 32-bit words in which every output bit depends only on the input bits at
 // or below it (Laine and Karras 2011): on bit-reversed fractions it is an Owen scramble.
@@ -116,9 +130,12 @@ Point2 sample_cmj(const PatternKeys& keys, std::uint32_t index) {
 }
 
 Point2 sample_sobol(const PatternKeys& keys, std::uint32_t index) {
+    // owen_scramble(sobol_dim0(i)) and owen_scramble(sobol_dim1(i)) with the bit reversals
+    // that cancel left out: dimension 0 is the reversed index, and dimension 1 has a table of
+    // reversed direction numbers (the same points, half the work).
     const std::uint32_t i = owen_scramble(index, keys.k[1]);
-    const std::uint32_t x = owen_scramble(sobol_dim0(i), keys.k[2]);
-    const std::uint32_t y = owen_scramble(sobol_dim1(i), keys.k[3]);
+    const std::uint32_t x = reverse_bits(laine_karras(i, keys.k[2]));
+    const std::uint32_t y = reverse_bits(laine_karras(kSobolDim1Reversed(i), keys.k[3]));
     // 32 bits of the fraction, then a jitter inside the last 2^-32 cell (32 bits of one hash
     // for each axis), so that the points fill the square rather than a fixed-point lattice.
     const std::uint64_t jitter = stream(keys.k[4], index);
@@ -161,8 +178,7 @@ std::uint32_t sobol_dim0(std::uint32_t i) {
 }
 
 std::uint32_t sobol_dim1(std::uint32_t i) {
-    return kSobolDim1[0][i & 0xffu] ^ kSobolDim1[1][(i >> 8) & 0xffu] ^
-           kSobolDim1[2][(i >> 16) & 0xffu] ^ kSobolDim1[3][i >> 24];
+    return kSobolDim1(i);
 }
 
 void stratified_grid(std::uint32_t count, std::uint32_t& m, std::uint32_t& n) {
@@ -183,6 +199,17 @@ void stratified_grid(std::uint32_t count, std::uint32_t& m, std::uint32_t& n) {
 Point2 sample_2d(SamplerKind kind, std::uint64_t pattern, std::uint32_t index,
                  std::uint32_t count) {
     return sample(kind, PatternKeys(kind, pattern, count), index);
+}
+
+void sample_range(SamplerKind kind, std::uint64_t pattern, std::uint32_t first, std::uint32_t n,
+                  std::uint32_t count, Point2* out) {
+    if (first == 0 && n == count) {
+        sample_pattern(kind, pattern, count, out);
+        return;
+    }
+    const PatternKeys keys(kind, pattern, count);
+    for (std::uint32_t i = 0; i < n; ++i)
+        out[i] = sample(kind, keys, first + i);
 }
 
 void sample_pattern(SamplerKind kind, std::uint64_t pattern, std::uint32_t count, Point2* out) {

@@ -25,6 +25,12 @@ Point2 sample_2d(SamplerKind kind, std::uint64_t pattern, std::uint32_t index, s
 // All `count` points of a pattern at once (the same points as sample_2d gives one by one).
 void sample_pattern(SamplerKind kind, std::uint64_t pattern, std::uint32_t count, Point2* out);
 
+// Points first .. first + n - 1 of a `count`-point pattern (first + n <= count), the same
+// points as sample_2d gives. For sobol, `count` does not matter: its points form one
+// progressive sequence.
+void sample_range(SamplerKind kind, std::uint64_t pattern, std::uint32_t first, std::uint32_t n,
+                  std::uint32_t count, Point2* out);
+
 // The grid of a stratified pattern of `count` points: m columns and n rows, m * n = count,
 // n the largest divisor of count not above its square root (a prime count gives a single row,
 // stratified in x and, through the fine grid, in y: a Latin hypercube). A grid with empty

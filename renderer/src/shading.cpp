@@ -17,6 +17,27 @@ namespace {
 // Branch labels for the keys of child rays and light sample patterns.
 enum : std::uint64_t { kReflected = 1, kRefracted = 2, kLightBase = 16 };
 
+// The `samples` points of a light (pattern label `label`) for the camera sample `key` names:
+// its share of its batch's pattern (SampleKey). Past 2^32 points in a pattern, which no
+// render reaches in practice, each camera sample takes a pattern of its own.
+void light_pattern(SamplerKind sampler, const SampleKey& key, std::uint64_t label,
+                   std::uint32_t samples, Point2* out) {
+    const bool sobol = sampler == SamplerKind::sobol;
+    const std::uint64_t pattern = hash(key.path, label, key.batch);
+    const std::uint64_t total =
+        sobol ? (std::uint64_t{key.index} + 1) * samples : std::uint64_t{key.count} * samples;
+    if (total > 0xffffffffull) {
+        sample_pattern(sampler, hash(pattern, key.index), samples, out);
+        return;
+    }
+    // A grid pattern's share goes by a shuffled index: taken in order, the camera samples of
+    // one row of the camera's grid would take the light's samples from the same few rows of
+    // its grid, and the two would vary together (a scrambled Sobol' index is shuffled already).
+    const std::uint32_t share = sobol ? key.index : permute(key.index, key.count, pattern);
+    sample_range(sampler, pattern, share * samples, samples, static_cast<std::uint32_t>(total),
+                 out);
+}
+
 }  // namespace
 
 Tracer::Tracer(const WorldData& world, RenderStats& stats)
@@ -36,25 +57,26 @@ Tracer::Tracer(const WorldData& world, RenderStats& stats)
     shadow_.resize(most);
 }
 
-Color Tracer::trace_camera(const Ray& ray, std::uint64_t key) {
+Color Tracer::trace_camera(const Ray& ray, const SampleKey& key) {
     Hit hit;
     return shade_camera(ray, closest_hit(world_, ray, hit) ? &hit : nullptr, key);
 }
 
-Color Tracer::shade_camera(const Ray& ray, const Hit* hit, std::uint64_t key) {
+Color Tracer::shade_camera(const Ray& ray, const Hit* hit, const SampleKey& key) {
     ++stats_.camera_rays;
     if (!hit) return world_.settings.background;
     ++stats_.camera_hits;
     return shade(ray, surface_at(world_, ray, *hit), 0, 1.0, key);
 }
 
-Color Tracer::trace(const Ray& ray, int depth, double weight, std::uint64_t key) {
+Color Tracer::trace(const Ray& ray, int depth, double weight, const SampleKey& key) {
     Hit hit;
     if (!closest_hit(world_, ray, hit)) return world_.settings.background;
     return shade(ray, surface_at(world_, ray, hit), depth, weight, key);
 }
 
-Color Tracer::shade(const Ray& ray, const Surface& s, int depth, double weight, std::uint64_t key) {
+Color Tracer::shade(const Ray& ray, const Surface& s, int depth, double weight,
+                    const SampleKey& key) {
     const Material& m = world_.materials[s.material];
     const Color c = surface_color(m, s.point);
     // The ray meets the back of the surface: the inside of a sphere, the clockwise side of a
@@ -84,20 +106,20 @@ Color Tracer::shade(const Ray& ray, const Surface& s, int depth, double weight, 
             const Vec3 dir = *refracted;
             ++stats_.refraction_rays;
             color += m.transparency * trace({offset_origin(s, dir), dir}, depth + 1,
-                                            weight * m.transparency, hash(key, kRefracted));
+                                            weight * m.transparency, key.child(kRefracted));
         }
     }
     if (reflectivity > 0 && weight * reflectivity >= min_weight) {
         const Vec3 dir = normalize(ray.dir + 2 * cos_i * n);
         ++stats_.reflection_rays;
         color += reflectivity * trace({offset_origin(s, dir), dir}, depth + 1,
-                                      weight * reflectivity, hash(key, kReflected));
+                                      weight * reflectivity, key.child(kReflected));
     }
     return color;
 }
 
 Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Material& m,
-                     const Color& c, std::uint64_t key) {
+                     const Color& c, const SampleKey& key) {
     Color sum;
     const SamplerKind sampler = world_.settings.sampler;
     // Shadow rays of a smooth-shaded triangle leave the smooth surface its vertex normals
@@ -108,8 +130,7 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
     for (std::size_t li = 0; li < world_.lights.size(); ++li) {
         const LightSource& light = world_.lights[li];
         if (light.area) {
-            sample_pattern(sampler, hash(key, kLightBase + li), light.samples,
-                           light_points_.data());
+            light_pattern(sampler, key, kLightBase + li, light.samples, light_points_.data());
         }
         // The shadow rays of this light's samples that face the surface...
         int count = 0;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "hash.h"
 #include "intersect.h"
 #include "ray.h"
 #include "sampler.h"
@@ -15,27 +16,49 @@
 
 namespace tessera::detail {
 
+// What names a ray's random choices (its area lights' sample points): `path`, from the seed,
+// the pixel and the ray's branch (each child ray derives its own), and the camera sample's
+// place in its batch of camera samples. An area light of L samples takes, for camera sample
+// `index` of a batch of `count`, the points index * L ... index * L + L - 1 of one pattern of
+// count * L points for the batch and path, so that over a pixel's camera samples the shadow
+// rays are stratified together, not only within each camera sample (sobol: one progressive
+// sequence for the pixel, whatever the count).
+struct SampleKey {
+    std::uint64_t path = 0;
+    std::uint64_t batch = 0;
+    std::uint32_t index = 0;
+    std::uint32_t count = 1;
+
+    SampleKey child(std::uint64_t label) const { return {hash(path, label), batch, index, count}; }
+};
+
 class Tracer {
   public:
     // Counts every ray it traces into `stats`. One Tracer per thread: it keeps scratch space
     // and per-light shadow hints, which change the speed but never the result.
     Tracer(const WorldData& world, RenderStats& stats);
 
-    // Colour seen along a camera ray. `key` names the ray's random choices; it comes from the
-    // seed, the pixel and the sample index, and each child ray derives its own from it.
-    Color trace_camera(const Ray& ray, std::uint64_t key);
+    // Colour seen along a camera ray, its random choices named by `key`.
+    Color trace_camera(const Ray& ray, const SampleKey& key);
+    // The same for a camera sample alone in its batch, named by one key (tests).
+    Color trace_camera(const Ray& ray, std::uint64_t key) {
+        return trace_camera(ray, SampleKey{key});
+    }
 
     // The same, for a camera ray whose closest hit is already known (from a packet):
     // `hit` is null for a ray that hit nothing.
-    Color shade_camera(const Ray& ray, const Hit* hit, std::uint64_t key);
+    Color shade_camera(const Ray& ray, const Hit* hit, const SampleKey& key);
+
+    // Rays traced so far, of every kind.
+    std::uint64_t rays() const { return stats_.rays(); }
 
   private:
-    Color trace(const Ray& ray, int depth, double weight, std::uint64_t key);
+    Color trace(const Ray& ray, int depth, double weight, const SampleKey& key);
     Color shade(const Ray& ray, const Surface& surface, int depth, double weight,
-                std::uint64_t key);
+                const SampleKey& key);
     // Sum over light samples of S * E * (diffuse * C * N.L + specular * (R.V)^shininess).
     Color direct(const Surface& surface, const Vec3& normal, const Vec3& view,
-                 const Material& material, const Color& color, std::uint64_t key);
+                 const Material& material, const Color& color, const SampleKey& key);
     // Transmittances of `count` shadow rays toward one light, as packets where they can share
     // the traversal.
     void shadow_factors(const Ray* rays, const double* tmax, int count, BlockerHint& hint,

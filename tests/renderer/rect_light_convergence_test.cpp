@@ -156,6 +156,60 @@ TEST(RectLightConvergence, SobolFallsFaster) {
     EXPECT_LE(s, -0.75);
 }
 
+// The receiver's colour averaged over `camera_samples` camera samples of one batch, each with
+// `light_samples` shadow rays: their shares of one pattern (SampleKey), RMSE over trials.
+double rmse_shared(SamplerKind sampler, int camera_samples, int light_samples, int trials,
+                   double exact, double* mean = nullptr) {
+    const World world(rect_light_scene(sampler, light_samples));
+    RenderStats stats;
+    Tracer tracer(world.data(), stats);
+    const Ray down{{0, 3, 0}, {0, -1, 0}};
+    double squares = 0, sum = 0;
+    for (int t = 0; t < trials; ++t) {
+        double v = 0;
+        for (int k = 0; k < camera_samples; ++k) {
+            const SampleKey key{hash(0xc0ffeeu, static_cast<std::uint64_t>(t)), 0,
+                                static_cast<std::uint32_t>(k),
+                                static_cast<std::uint32_t>(camera_samples)};
+            v += tracer.trace_camera(down, key).x;
+        }
+        v /= camera_samples;
+        sum += v;
+        squares += (v - exact) * (v - exact);
+    }
+    if (mean) *mean = sum / trials;
+    return std::sqrt(squares / trials);
+}
+
+TEST(RectLightConvergence, OnePixelsCameraSamplesShareOneStratifiedLightPattern) {
+    // One shadow ray per camera sample: the light's samples of all of a pixel's camera samples
+    // are stratified together, so the error falls as fast as one pattern of that many points
+    // (independent patterns per camera sample would give the slope -0.5 of random points).
+    const double exact = exact_irradiance();
+    for (SamplerKind sampler : {SamplerKind::stratified, SamplerKind::sobol}) {
+        Curve c;
+        for (int n = 4; n <= 256; n *= 2) {
+            c.samples.push_back(n);
+            c.errors.push_back(rmse_shared(sampler, n, 1, kTrials, exact));
+        }
+        const double s = slope(c.samples, c.errors);
+        std::printf("%s, 1 shadow ray a camera sample: slope %.3f\n",
+                    sampler == SamplerKind::sobol ? "sobol" : "stratified", s);
+        EXPECT_LE(s, -0.75) << static_cast<int>(sampler);
+    }
+}
+
+TEST(RectLightConvergence, SharedPatternsAreUnbiased) {
+    // 16 camera samples of 3 shadow rays each (48-point patterns, not a power of two), and the
+    // random sampler alike: the mean over trials is within four standard errors of the exact.
+    const double exact = exact_irradiance();
+    for (SamplerKind sampler : {SamplerKind::random, SamplerKind::stratified, SamplerKind::sobol}) {
+        double mean = 0;
+        const double e = rmse_shared(sampler, 16, 3, kTrials, exact, &mean);
+        EXPECT_NEAR(mean, exact, 4 * e / std::sqrt(double(kTrials))) << static_cast<int>(sampler);
+    }
+}
+
 TEST(RectLightConvergence, EverySamplerIsUnbiased) {
     // The mean over trials of each sampler's estimate at 16 samples is within four standard
     // errors (its RMSE over sqrt(trials)) of the closed form.
