@@ -272,19 +272,22 @@ def sweep_scene(name, base, args, bench, out_dir, pov_dir):
                   [f"{n} shadow rays" for n in lights],
                   [variant(base, size, sampler=sampler, samples=spp, adaptive=None,
                            light_samples=n) for n in lights])
-        # The budget split the other way: few shadow rays for each of many pixel samples.
-        few = 4
-        curve(f"stratified-{few}-shadow-rays", f"stratified, {few} shadow rays a sample",
-              f"Stratified pixel samples at 1 ... {spps[-1]} with the light's samples cut to "
-              f"{few}: the pixel samples average the light's noise along with the edges'.",
-              [f"{n} spp" for n in spps],
-              [variant(base, size, sampler="stratified", samples=n, adaptive=None,
-                       light_samples=few) for n in spps])
-        curve(f"adaptive-{few}-shadow-rays", f"adaptive, {few} shadow rays a sample",
-              f"render.adaptive (as above) with the light's samples cut to {few}.",
-              [f"t={t}" for t in thresholds],
-              [variant(base, size, adaptive={"threshold": t, "max_samples": most},
-                       light_samples=few, **adaptive_base) for t in thresholds])
+        # The budget split the other way: few shadow rays for each of many pixel samples
+        # (a pixel's shadow rays are stratified over all its camera samples together).
+        for few in (4, 1):
+            rays = f"{few} shadow ray{'s' if few > 1 else ''}"
+            curve(f"stratified-{few}-shadow-rays", f"stratified, {rays} a sample",
+                  f"Stratified pixel samples at 1 ... {spps[-1]} with the light's samples cut "
+                  f"to {few}: the pixel samples average the light's noise along with the "
+                  "edges'.",
+                  [f"{n} spp" for n in spps],
+                  [variant(base, size, sampler="stratified", samples=n, adaptive=None,
+                           light_samples=few) for n in spps])
+            curve(f"adaptive-{few}-shadow-rays", f"adaptive, {rays} a sample",
+                  f"render.adaptive (as above) with the light's samples cut to {few}.",
+                  [f"t={t}" for t in thresholds],
+                  [variant(base, size, adaptive={"threshold": t, "max_samples": most},
+                           light_samples=few, **adaptive_base) for t in thresholds])
         for level in (0, 1, 2):
             side = 2 ** level + 1
             curve(f"adaptive-light-{level}", f"adaptive area light, level {level}",
@@ -388,7 +391,7 @@ def time_to(points, target):
 
 
 FIXED = ("random", "stratified", "sobol", "light-random", "light-stratified", "light-sobol",
-         "stratified-4-shadow-rays", "min_weight", "max_depth")
+         "stratified-4-shadow-rays", "stratified-1-shadow-rays", "min_weight", "max_depth")
 
 
 def speedups(scene):
@@ -422,7 +425,8 @@ def table(scenes):
             lines.append(f"| {m} | " + " | ".join(fmt(u["times"].get(m)) for u in ups) + " |")
         for u in ups:
             best = u["best_fixed"]
-            for m in ("adaptive", "adaptive+light", "adaptive-4-shadow-rays"):
+            for m in ("adaptive", "adaptive+light", "adaptive-4-shadow-rays",
+                      "adaptive-1-shadow-rays"):
                 t = u["times"].get(m)
                 if m not in u["times"]:
                     continue

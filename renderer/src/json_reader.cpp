@@ -265,6 +265,17 @@ std::string one_of(std::span<const std::string_view> names) {
 Expected<Json, SceneError> parse_json(std::string_view text) {
     DomBuilder builder(text);
     const bool ok = Json::sax_parse(text.data(), text.data() + text.size(), &builder);
+    // JSON has no place for a NUL byte, not even in a string (control characters are escaped
+    // there), and nlohmann's lexer takes one for the end of the input: what follows it would
+    // be dropped without a word. It is the problem to name unless the parser met one first.
+    if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos) {
+        const SceneError at_nul = malformed(text, nul, "a NUL byte, which JSON does not allow");
+        const SceneError* before = !ok && builder.error() ? &*builder.error() : nullptr;
+        const bool earlier = before && (before->line == 0 || before->line < at_nul.line ||
+                                        (before->line == at_nul.line &&
+                                         before->column < at_nul.column));
+        return Unexpected{earlier ? *before : at_nul};
+    }
     if (!ok) {
         if (builder.error()) return Unexpected{*builder.error()};
         // Every path that stops the parser records why; this is a safety net.

@@ -212,6 +212,7 @@ TEST(SceneJson, MalformedJsonGivesLineAndColumn) {
 }
 
 TEST(SceneJson, MalformedJsonCases) {
+    using namespace std::string_literals;  // "..."s keeps the NUL bytes
     struct Case {
         std::string text;
         int line, column;
@@ -234,6 +235,15 @@ TEST(SceneJson, MalformedJsonCases) {
          "line 2, column 1: syntax error while parsing object key - unexpected '}'; expected "
          "string literal"},
         {"{\"objects\": [1 2]}", 1, 16,
+         "line 1, column 16: syntax error while parsing array - unexpected number literal; "
+         "expected ']'"},
+        // A NUL byte anywhere (nlohmann's lexer would end the input there); an error before it
+        // is still the one named.
+        {"{\"objects\": []}\0garbage"s, 1, 16,
+         "line 1, column 16: a NUL byte, which JSON does not allow"},
+        {"{\"objects\": [\"a\0\"]}"s, 1, 16,
+         "line 1, column 16: a NUL byte, which JSON does not allow"},
+        {"{\"objects\": [1 2]}\0"s, 1, 16,
          "line 1, column 16: syntax error while parsing array - unexpected number literal; "
          "expected ']'"},
         {"{\"objects\": [], \"a\": \"\xff\"}", 1, 23,
