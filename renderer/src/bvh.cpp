@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <limits>
 #include <numeric>
+#include <thread>
 
 namespace tessera::detail {
 namespace {
@@ -50,14 +52,75 @@ class Builder {
             centroids_[i] = boxes[i].centroid();
     }
 
-    BuildOutput run() {
+    // The tree is the same whatever the thread count: the top levels are split here, the
+    // subtrees below them are built on their own (each over its own part of `order`) and
+    // laid out in the order the one-thread build would give them.
+    BuildOutput run(unsigned threads) {
         BuildOutput r;
         r.order.resize(boxes_.size());
         std::iota(r.order.begin(), r.order.end(), 0u);
         if (boxes_.empty()) return r;
         r.nodes.reserve(boxes_.size());
+        std::vector<Top> top;
+        std::vector<Range> tasks;
+        split_top(r.order.data(), {0, 0, 0, static_cast<std::uint32_t>(boxes_.size()), 1, false},
+                  top, tasks);
+        std::vector<BuildOutput> subtrees(tasks.size());
+        threads = std::min(threads, static_cast<unsigned>(tasks.size()));
+        std::atomic<std::size_t> next{0};
+        const auto work = [&] {
+            for (std::size_t t; (t = next.fetch_add(1)) < tasks.size();)
+                build_subtree(r.order.data(), tasks[t], subtrees[t]);
+        };
+        std::vector<std::thread> pool;
+        for (unsigned t = 1; t < threads; ++t)
+            pool.emplace_back(work);
+        work();
+        for (std::thread& t : pool)
+            t.join();
+        lay_out(top, 0, subtrees, r);
+        return r;
+    }
+
+  private:
+    // A node of the top levels: split here (its children are top nodes), or the root of a
+    // subtree built on its own (`task`).
+    struct Top {
+        BvhNode node;
+        int first = -1, second = -1;  // children in the top list
+        int task = -1;
+        int depth = 0;
+    };
+    // Ranges smaller than this are not split further before the subtrees are handed out.
+    static constexpr std::uint32_t kSubtreeItems = 1u << 15;
+
+    int split_top(std::uint32_t* items, const Range& range, std::vector<Top>& top,
+                  std::vector<Range>& tasks) {
+        const int at = static_cast<int>(top.size());
+        top.emplace_back();
+        top[at].depth = range.depth;
+        if (range.end - range.begin < kSubtreeItems) {
+            top[at].task = static_cast<int>(tasks.size());
+            tasks.push_back(range);
+            return at;
+        }
+        const std::uint32_t mid = split_node(items, range, top[at].node);
+        if (mid == 0) return at;  // a leaf
+        const int first =
+            split_top(items, {0, 0, range.begin, mid, range.depth + 1, false}, top, tasks);
+        const int second =
+            split_top(items, {0, 0, mid, range.end, range.depth + 1, false}, top, tasks);
+        top[at].first = first;
+        top[at].second = second;
+        return at;
+    }
+
+    // One subtree in the order of the one-thread build, its root at 0 of `r.nodes`.
+    void build_subtree(std::uint32_t* items, Range root, BuildOutput& r) const {
         std::vector<Range> todo;
-        todo.push_back({0, 0, 0, static_cast<std::uint32_t>(boxes_.size()), 1, false});
+        root.node = 0;
+        root.second_child = false;
+        todo.push_back(root);
         r.nodes.emplace_back();
         while (!todo.empty()) {
             Range range = todo.back();
@@ -68,25 +131,54 @@ class Builder {
                 r.nodes[range.parent].index = range.node;
             }
             r.depth = std::max(r.depth, range.depth);
-            build_node(r, range, todo);
+            const std::uint32_t mid = split_node(items, range, r.nodes[range.node]);
+            if (mid == 0) continue;
+            // The first child is built next, at node + 1; the second once the first is done.
+            todo.push_back({0, range.node, mid, range.end, range.depth + 1, true});
+            todo.push_back({static_cast<std::uint32_t>(r.nodes.size()), range.node, range.begin,
+                            mid, range.depth + 1, false});
+            r.nodes.emplace_back();
         }
-        return r;
     }
 
-  private:
-    void build_node(BuildOutput& r, const Range& range, std::vector<Range>& todo) {
-        std::uint32_t* items = r.order.data();
+    // Depth first, the first child right after its parent: top nodes as they are, subtrees
+    // copied with their second-child indices moved to where they land.
+    void lay_out(const std::vector<Top>& top, int at, const std::vector<BuildOutput>& subtrees,
+                 BuildOutput& r) const {
+        const Top& t = top[at];
+        if (t.task >= 0) {
+            const BuildOutput& sub = subtrees[t.task];
+            const auto offset = static_cast<std::uint32_t>(r.nodes.size());
+            for (BvhNode node : sub.nodes) {
+                if (node.count == 0) node.index += offset;
+                r.nodes.push_back(node);
+            }
+            r.depth = std::max(r.depth, sub.depth);
+            return;
+        }
+        r.depth = std::max(r.depth, t.depth);
+        const std::size_t self = r.nodes.size();
+        r.nodes.push_back(t.node);
+        if (t.first < 0) return;
+        lay_out(top, t.first, subtrees, r);
+        r.nodes[self].index = static_cast<std::uint32_t>(r.nodes.size());
+        lay_out(top, t.second, subtrees, r);
+    }
+
+    // Fills `node` for the items of `range`: its bounds, and for a leaf its items. Returns
+    // where the items split for an inner node (they are partitioned there), 0 for a leaf.
+    std::uint32_t split_node(std::uint32_t* items, const Range& range, BvhNode& node) const {
         Aabb bounds, centroid_bounds;
         for (std::uint32_t i = range.begin; i < range.end; ++i) {
             bounds.extend(boxes_[items[i]]);
             centroid_bounds.extend(centroids_[items[i]]);
         }
-        BvhNode& node = r.nodes[range.node];
         node.bounds = bounds;
         const std::uint32_t n = range.end - range.begin;
-        const auto make_leaf = [&] {
+        const auto make_leaf = [&]() -> std::uint32_t {
             node.index = range.begin;
             node.count = static_cast<std::uint16_t>(n);
+            return 0;
         };
         if (n == 1) return make_leaf();
 
@@ -125,11 +217,7 @@ class Builder {
                              });
         }
         node.count = 0;
-        // The first child is built next, at node + 1; the second once the first is done.
-        todo.push_back({0, range.node, mid, range.end, range.depth + 1, true});
-        todo.push_back({static_cast<std::uint32_t>(r.nodes.size()), range.node, range.begin, mid,
-                        range.depth + 1, false});
-        r.nodes.emplace_back();
+        return mid;
     }
 
     static int bin_of(double c, double lo, double scale) {
@@ -197,8 +285,9 @@ class Builder {
 
 }  // namespace
 
-Bvh Bvh::build(const std::vector<Aabb>& boxes, const std::vector<bool>& grouped) {
-    BuildOutput r = Builder(boxes, grouped).run();
+Bvh Bvh::build(const std::vector<Aabb>& boxes, const std::vector<bool>& grouped, unsigned threads) {
+    if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+    BuildOutput r = Builder(boxes, grouped).run(threads);
     Bvh bvh;
     bvh.nodes_ = std::move(r.nodes);
     bvh.order_ = std::move(r.order);

@@ -73,6 +73,27 @@ TEST(Bvh, EveryItemInExactlyOneLeaf) {
     expect_each_item_once(Bvh::build(boxes, grouped), boxes);
 }
 
+TEST(Bvh, ThreadsBuildTheSameTree) {
+    // Enough items for the top levels to be split before subtrees are handed to threads.
+    std::mt19937_64 rng(4242);
+    const auto boxes = random_boxes(300000, rng);
+    const Bvh one = Bvh::build(boxes, {}, 1);
+    expect_each_item_once(one, boxes);
+    for (unsigned threads : {2u, 3u, 8u}) {
+        const Bvh many = Bvh::build(boxes, {}, threads);
+        ASSERT_EQ(many.nodes().size(), one.nodes().size()) << threads;
+        EXPECT_TRUE(many.order() == one.order()) << threads;
+        EXPECT_EQ(many.depth(), one.depth()) << threads;
+        bool same = true;
+        for (std::size_t i = 0; i < one.nodes().size() && same; ++i) {
+            const BvhNode &a = one.nodes()[i], &b = many.nodes()[i];
+            same = a.index == b.index && a.count == b.count && a.bounds.lo == b.bounds.lo &&
+                   a.bounds.hi == b.bounds.hi;
+        }
+        EXPECT_TRUE(same) << threads;
+    }
+}
+
 TEST(Bvh, IdenticalBoxesStillBuildAShallowTree) {
     const std::vector<Aabb> boxes(10000, box({0, 0, 0}, {1, 1, 1}));
     const Bvh bvh = Bvh::build(boxes);
