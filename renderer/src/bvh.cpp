@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
+#include <exception>
 #include <limits>
 #include <numeric>
 #include <thread>
@@ -52,67 +52,73 @@ class Builder {
             centroids_[i] = boxes[i].centroid();
     }
 
-    // The tree is the same whatever the thread count: the top levels are split here, the
-    // subtrees below them are built on their own (each over its own part of `order`) and
-    // laid out in the order the one-thread build would give them.
+    // The tree is the same whatever the thread count: a node's two children are built at
+    // once, each over its own part of `order`, and laid out as the one-thread build lays
+    // them out (depth first, the first child right after its parent).
     BuildOutput run(unsigned threads) {
         BuildOutput r;
         r.order.resize(boxes_.size());
         std::iota(r.order.begin(), r.order.end(), 0u);
         if (boxes_.empty()) return r;
-        r.nodes.reserve(boxes_.size());
-        std::vector<Top> top;
-        std::vector<Range> tasks;
-        split_top(r.order.data(), {0, 0, 0, static_cast<std::uint32_t>(boxes_.size()), 1, false},
-                  top, tasks);
-        std::vector<BuildOutput> subtrees(tasks.size());
-        threads = std::min(threads, static_cast<unsigned>(tasks.size()));
-        std::atomic<std::size_t> next{0};
-        const auto work = [&] {
-            for (std::size_t t; (t = next.fetch_add(1)) < tasks.size();)
-                build_subtree(r.order.data(), tasks[t], subtrees[t]);
-        };
-        std::vector<std::thread> pool;
-        for (unsigned t = 1; t < threads; ++t)
-            pool.emplace_back(work);
-        work();
-        for (std::thread& t : pool)
-            t.join();
-        lay_out(top, 0, subtrees, r);
+        BuildOutput tree =
+            build_range(r.order.data(),
+                        {0, 0, 0, static_cast<std::uint32_t>(boxes_.size()), 1, false}, threads);
+        r.nodes = std::move(tree.nodes);
+        r.depth = tree.depth;
         return r;
     }
 
   private:
-    // A node of the top levels: split here (its children are top nodes), or the root of a
-    // subtree built on its own (`task`).
-    struct Top {
-        BvhNode node;
-        int first = -1, second = -1;  // children in the top list
-        int task = -1;
-        int depth = 0;
-    };
-    // Ranges smaller than this are not split further before the subtrees are handed out.
-    static constexpr std::uint32_t kSubtreeItems = 1u << 15;
+    // Ranges smaller than this are built on one thread.
+    static constexpr std::uint32_t kParallelItems = 1u << 14;
 
-    int split_top(std::uint32_t* items, const Range& range, std::vector<Top>& top,
-                  std::vector<Range>& tasks) {
-        const int at = static_cast<int>(top.size());
-        top.emplace_back();
-        top[at].depth = range.depth;
-        if (range.end - range.begin < kSubtreeItems) {
-            top[at].task = static_cast<int>(tasks.size());
-            tasks.push_back(range);
-            return at;
+    // The subtree over `range`, its root at 0 of the nodes returned, on up to `threads`.
+    BuildOutput build_range(std::uint32_t* items, const Range& range, unsigned threads) const {
+        BuildOutput r;
+        if (threads < 2 || range.end - range.begin < kParallelItems) {
+            build_subtree(items, range, r);
+            return r;
         }
-        const std::uint32_t mid = split_node(items, range, top[at].node);
-        if (mid == 0) return at;  // a leaf
-        const int first =
-            split_top(items, {0, 0, range.begin, mid, range.depth + 1, false}, top, tasks);
-        const int second =
-            split_top(items, {0, 0, mid, range.end, range.depth + 1, false}, top, tasks);
-        top[at].first = first;
-        top[at].second = second;
-        return at;
+        BvhNode node;
+        const std::uint32_t mid = split_node(items, range, node);
+        r.nodes.push_back(node);
+        r.depth = range.depth;
+        if (mid == 0) return r;  // a leaf
+        BuildOutput first;
+        std::exception_ptr failed;
+        std::thread other([&] {
+            try {
+                first = build_range(items, {0, 0, range.begin, mid, range.depth + 1, false},
+                                    threads / 2);
+            } catch (...) {
+                failed = std::current_exception();
+            }
+        });
+        BuildOutput second;
+        try {
+            second = build_range(items, {0, 0, mid, range.end, range.depth + 1, false},
+                                 threads - threads / 2);
+        } catch (...) {
+            other.join();
+            throw;
+        }
+        other.join();
+        if (failed) std::rethrow_exception(failed);
+        r.nodes.reserve(1 + first.nodes.size() + second.nodes.size());
+        append(first, r);
+        r.nodes[0].index = static_cast<std::uint32_t>(r.nodes.size());
+        append(second, r);
+        r.depth = std::max(first.depth, second.depth);
+        return r;
+    }
+
+    // Copies a subtree's nodes to the end of r's, its second-child indices moved with them.
+    static void append(const BuildOutput& sub, BuildOutput& r) {
+        const auto offset = static_cast<std::uint32_t>(r.nodes.size());
+        for (BvhNode node : sub.nodes) {
+            if (node.count == 0) node.index += offset;
+            r.nodes.push_back(node);
+        }
     }
 
     // One subtree in the order of the one-thread build, its root at 0 of `r.nodes`.
@@ -139,30 +145,6 @@ class Builder {
                             mid, range.depth + 1, false});
             r.nodes.emplace_back();
         }
-    }
-
-    // Depth first, the first child right after its parent: top nodes as they are, subtrees
-    // copied with their second-child indices moved to where they land.
-    void lay_out(const std::vector<Top>& top, int at, const std::vector<BuildOutput>& subtrees,
-                 BuildOutput& r) const {
-        const Top& t = top[at];
-        if (t.task >= 0) {
-            const BuildOutput& sub = subtrees[t.task];
-            const auto offset = static_cast<std::uint32_t>(r.nodes.size());
-            for (BvhNode node : sub.nodes) {
-                if (node.count == 0) node.index += offset;
-                r.nodes.push_back(node);
-            }
-            r.depth = std::max(r.depth, sub.depth);
-            return;
-        }
-        r.depth = std::max(r.depth, t.depth);
-        const std::size_t self = r.nodes.size();
-        r.nodes.push_back(t.node);
-        if (t.first < 0) return;
-        lay_out(top, t.first, subtrees, r);
-        r.nodes[self].index = static_cast<std::uint32_t>(r.nodes.size());
-        lay_out(top, t.second, subtrees, r);
     }
 
     // Fills `node` for the items of `range`: its bounds, and for a leaf its items. Returns
@@ -286,7 +268,9 @@ class Builder {
 }  // namespace
 
 Bvh Bvh::build(const std::vector<Aabb>& boxes, const std::vector<bool>& grouped, unsigned threads) {
-    if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+    // Twice the hardware's threads by default: the SAH splits unevenly, and with more subtrees
+    // than cores no core waits for a larger one.
+    if (threads == 0) threads = 2 * std::max(1u, std::thread::hardware_concurrency());
     BuildOutput r = Builder(boxes, grouped).run(threads);
     Bvh bvh;
     bvh.nodes_ = std::move(r.nodes);

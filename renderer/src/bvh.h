@@ -25,8 +25,8 @@ class Bvh {
 
     // Builds over the items' boxes. Item i of the leaves is boxes[order()[i]]. Items marked
     // in `grouped` (none if it is empty) are tested four at a time, which the surface area
-    // heuristic takes into account. Subtrees are built on up to `threads` threads (0: one per
-    // hardware thread); the tree is the same for any count.
+    // heuristic takes into account. Subtrees are built on up to `threads` threads (0: twice
+    // the hardware's); the tree is the same for any count.
     static Bvh build(const std::vector<Aabb>& boxes, const std::vector<bool>& grouped = {},
                      unsigned threads = 0);
 

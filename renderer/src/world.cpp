@@ -17,6 +17,13 @@ namespace detail {
 namespace {
 
 // Scene -> WorldData, one object at a time, then the BVH over everything bounded.
+// Capacity for `extra` more elements, and at least double the current one when it grows, so
+// that many small meshes one after another still cost linear time.
+template <class T>
+void reserve_more(std::vector<T>& v, std::size_t extra) {
+    if (v.capacity() - v.size() < extra) v.reserve(std::max(v.size() + extra, 2 * v.capacity()));
+}
+
 class WorldBuilder {
   public:
     explicit WorldBuilder(const Scene& scene) : scene_(scene), d_(std::make_unique<WorldData>()) {}
@@ -117,6 +124,12 @@ class WorldBuilder {
             normals[i] = affine.normal(m.normals[i]);
         }
         const bool per_position = m.normal_indices.empty() && !m.normals.empty();
+        // Room for the mesh's triangles at once: growing by doubling would copy each one
+        // twice on average (hundreds of megabytes for millions of triangles).
+        reserve_more(triangles_, m.triangles.size());
+        reserve_more(boxes_, m.triangles.size());
+        reserve_more(kinds_, m.triangles.size());
+        if (!m.normals.empty()) reserve_more(d_->vertex_normals, m.triangles.size());
         for (std::size_t t = 0; t < m.triangles.size(); ++t) {
             Index3 v = m.triangles[t];
             Index3 n =
