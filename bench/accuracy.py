@@ -451,8 +451,10 @@ def plot(scene, path):
     markers = "os^vD<>phX*"
     for i, c in enumerate(scene["curves"]):
         pts = sorted(c["points"], key=lambda p: p["time_s"])
+        # Past the ten colours of the cycle, dashed lines tell the curves apart.
         ax.plot([p["time_s"] for p in pts], [p["rmse"] for p in pts], marker=markers[i % 11],
-                markersize=4, linewidth=1.3, label=c["label"])
+                markersize=4, linewidth=1.3, linestyle="-" if i < 10 else "--",
+                label=c["label"])
     if scene["povray"]:
         ax.scatter([p["time_s"] for p in scene["povray"]], [p["rmse"] for p in scene["povray"]],
                    marker="x", s=50, color="black", zorder=5,
