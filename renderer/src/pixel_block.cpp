@@ -32,11 +32,21 @@ struct PixelEstimate {
     int partial_n = 0;
     std::uint64_t rays = 0;  // traced for its samples (at least the camera rays)
 
-    PixelEstimate() = default;
-    PixelEstimate(const RenderSettings& s, int px, int py)
-        : key(hash(s.seed, static_cast<std::uint32_t>(px), static_cast<std::uint32_t>(py))),
-          x(px),
-          y(py) {}
+    // Starts the estimate of pixel (px, py) over whatever this one held. The groups are left
+    // as they are: each is written before it is read. (Building a fresh estimate and copying
+    // it over, groups and all, was a tenth of a one-sample render's time.)
+    void start(const RenderSettings& s, int px, int py) {
+        key = hash(s.seed, static_cast<std::uint32_t>(px), static_cast<std::uint32_t>(py));
+        x = px;
+        y = py;
+        sum = {};
+        n = 0;
+        full = 0;
+        group_size = 1;
+        partial = {};
+        partial_n = 0;
+        rays = 0;
+    }
 
     // Adds a sample; the groups only when adaptive sampling needs them.
     void add(const Color& c, bool track_variance) {
@@ -123,7 +133,7 @@ void first_batch(const WorldData& w, Tracer& tracer, int x0, int y0, int width, 
     PixelEstimate* active[kBlockSide * kBlockSide];
     const int count = width * height;
     for (int i = 0; i < count; ++i) {
-        pixels[i] = PixelEstimate(w.settings, x0 + i % width, y0 + i / width);
+        pixels[i].start(w.settings, x0 + i % width, y0 + i / width);
         active[i] = &pixels[i];
     }
     add_samples(w, tracer, active, count, 0, static_cast<std::uint32_t>(w.settings.samples), 0,
