@@ -17,9 +17,10 @@ size (or --size):
    after its first point that takes longer than --point-budget seconds (the rest would only
    cost more):
    pixel samplers random / stratified / sobol at 1, 2, 4 ... --max-spp samples per pixel;
-   area-light samplers at 1 ... 256 shadow rays (4 pixel samples); adaptive sampling over a
-   range of thresholds; adaptive area lights (levels 0 to 2, then together with adaptive
-   sampling); min_weight and max_depth on glass.
+   area-light samplers at 1 ... 256 shadow rays (4 pixel samples); stratified pixel samples
+   with 4 and with 1 shadow rays a sample; adaptive sampling over a range of thresholds (with
+   the scene's shadow rays, and with 4 and 1); adaptive area lights (levels 0 to 2, then
+   together with adaptive sampling); min_weight and max_depth on glass.
 3. POV-Ray 3.7 (if installed) on the scenes it has a version of (bench/peers/povray): no
    anti-aliasing, then its adaptive anti-aliasing at falling thresholds (and, on the soft
    shadows, its adaptive area light), measured against its own converged render (+AM1 +R8),
