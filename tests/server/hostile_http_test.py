@@ -583,6 +583,8 @@ TYPES_CASES = [
      "malformed_json"),
     ("NUL inside the text", SCENE.replace(b'"objects"', b'"obj\x00ects"'), [], {400},
      "malformed_json"),
+    ("NUL after the document", SCENE + b"\x00garbage", ["Content-Type: application/json"],
+     {400}, "malformed_json"),
     ("two documents", SCENE + SCENE, [], {400}, "malformed_json"),
     ("a comment", b"/* hi */" + SCENE, [], {400}, "malformed_json"),
     ("gzip header on a plain body", SCENE, ["Content-Encoding: gzip"], {400}, "bad_request"),
@@ -621,12 +623,6 @@ VALID_TYPES = [
 for name, body, headers, expect, code in TYPES_CASES:
     add("content types and encodings", name, build("POST", "/v1/render", body, headers),
         expect=expect, code=code)
-# A known problem of the renderer's JSON reader, reported: nlohmann's lexer takes a NUL byte
-# for the end of the text, so what follows it is ignored. Sent, and required not to fail
-# otherwise; the summary lists it.
-add("content types and encodings", "NUL after the document (KNOWN: ignored)",
-    build("POST", "/v1/render", SCENE + b"\x00garbage", ["Content-Type: application/json"]),
-    expect={200, 400}, valid="KNOWN renderer issue: text after a NUL byte is ignored")
 for name, body, headers in VALID_TYPES:
     add("content types and encodings", name, build("POST", "/v1/render", body, headers),
         expect={200, 400}, valid="documented: other types are sniffed; gzip/deflate decoded")
