@@ -50,18 +50,30 @@ Scene rect_light_scene(SamplerKind sampler, int samples) {
     return s;
 }
 
-// RMSE over `trials` independent light patterns (one key each) of the receiver's colour.
-double rmse(SamplerKind sampler, int samples, int trials, double exact) {
-    const World world(rect_light_scene(sampler, samples));
+// The receiver's colour averaged over `camera_samples` camera samples of one batch, each with
+// `light_samples` shadow rays (their shares of one pattern, SampleKey), over `trials`
+// independent patterns (trial t keyed by hash(seed, t)): the RMSE against `exact`, and the
+// mean in `mean` when asked. One camera sample is one light pattern of `light_samples` points.
+double rmse(SamplerKind sampler, int camera_samples, int light_samples, int trials, double exact,
+            std::uint64_t seed, double* mean = nullptr) {
+    const World world(rect_light_scene(sampler, light_samples));
     RenderStats stats;
     Tracer tracer(world.data(), stats);
     const Ray down{{0, 3, 0}, {0, -1, 0}};  // hits the receiver at the origin
-    double squares = 0;
+    double squares = 0, sum = 0;
     for (int t = 0; t < trials; ++t) {
-        const double e =
-            tracer.trace_camera(down, hash(0x5eedu, static_cast<std::uint64_t>(t))).x - exact;
-        squares += e * e;
+        double v = 0;
+        for (int k = 0; k < camera_samples; ++k) {
+            const SampleKey key{hash(seed, static_cast<std::uint64_t>(t)), 0,
+                                static_cast<std::uint32_t>(k),
+                                static_cast<std::uint32_t>(camera_samples)};
+            v += tracer.trace_camera(down, key).x;
+        }
+        v /= camera_samples;
+        sum += v;
+        squares += (v - exact) * (v - exact);
     }
+    if (mean) *mean = sum / trials;
     return std::sqrt(squares / trials);
 }
 
@@ -109,7 +121,7 @@ Curve measure(SamplerKind sampler) {
     Curve c;
     for (int n = 4; n <= 256; n *= 2) {
         c.samples.push_back(n);
-        c.errors.push_back(rmse(sampler, n, kTrials, exact));
+        c.errors.push_back(rmse(sampler, 1, n, kTrials, exact, 0x5eedu));
     }
     return c;
 }
@@ -156,31 +168,6 @@ TEST(RectLightConvergence, SobolFallsFaster) {
     EXPECT_LE(s, -0.75);
 }
 
-// The receiver's colour averaged over `camera_samples` camera samples of one batch, each with
-// `light_samples` shadow rays: their shares of one pattern (SampleKey), RMSE over trials.
-double rmse_shared(SamplerKind sampler, int camera_samples, int light_samples, int trials,
-                   double exact, double* mean = nullptr) {
-    const World world(rect_light_scene(sampler, light_samples));
-    RenderStats stats;
-    Tracer tracer(world.data(), stats);
-    const Ray down{{0, 3, 0}, {0, -1, 0}};
-    double squares = 0, sum = 0;
-    for (int t = 0; t < trials; ++t) {
-        double v = 0;
-        for (int k = 0; k < camera_samples; ++k) {
-            const SampleKey key{hash(0xc0ffeeu, static_cast<std::uint64_t>(t)), 0,
-                                static_cast<std::uint32_t>(k),
-                                static_cast<std::uint32_t>(camera_samples)};
-            v += tracer.trace_camera(down, key).x;
-        }
-        v /= camera_samples;
-        sum += v;
-        squares += (v - exact) * (v - exact);
-    }
-    if (mean) *mean = sum / trials;
-    return std::sqrt(squares / trials);
-}
-
 TEST(RectLightConvergence, OnePixelsCameraSamplesShareOneStratifiedLightPattern) {
     // One shadow ray per camera sample: the light's samples of all of a pixel's camera samples
     // are stratified together, so the error falls as fast as one pattern of that many points
@@ -190,7 +177,7 @@ TEST(RectLightConvergence, OnePixelsCameraSamplesShareOneStratifiedLightPattern)
         Curve c;
         for (int n = 4; n <= 256; n *= 2) {
             c.samples.push_back(n);
-            c.errors.push_back(rmse_shared(sampler, n, 1, kTrials, exact));
+            c.errors.push_back(rmse(sampler, n, 1, kTrials, exact, 0xc0ffeeu));
         }
         const double s = slope(c.samples, c.errors);
         std::printf("%s, 1 shadow ray a camera sample: slope %.3f\n",
@@ -205,7 +192,7 @@ TEST(RectLightConvergence, SharedPatternsAreUnbiased) {
     const double exact = exact_irradiance();
     for (SamplerKind sampler : {SamplerKind::random, SamplerKind::stratified, SamplerKind::sobol}) {
         double mean = 0;
-        const double e = rmse_shared(sampler, 16, 3, kTrials, exact, &mean);
+        const double e = rmse(sampler, 16, 3, kTrials, exact, 0xc0ffeeu, &mean);
         EXPECT_NEAR(mean, exact, 4 * e / std::sqrt(double(kTrials))) << static_cast<int>(sampler);
     }
 }
@@ -215,19 +202,10 @@ TEST(RectLightConvergence, EverySamplerIsUnbiased) {
     // errors (its RMSE over sqrt(trials)) of the closed form.
     const double exact = exact_irradiance();
     for (SamplerKind sampler : {SamplerKind::random, SamplerKind::stratified, SamplerKind::sobol}) {
-        const World world(rect_light_scene(sampler, 16));
-        RenderStats stats;
-        Tracer tracer(world.data(), stats);
-        const Ray down{{0, 3, 0}, {0, -1, 0}};
-        double sum = 0, squares = 0;
-        for (int t = 0; t < kTrials; ++t) {
-            const double v =
-                tracer.trace_camera(down, hash(0xb1a5u, static_cast<std::uint64_t>(t))).x;
-            sum += v;
-            squares += (v - exact) * (v - exact);
-        }
-        const double standard_error = std::sqrt(squares / kTrials) / std::sqrt(double(kTrials));
-        EXPECT_NEAR(sum / kTrials, exact, 4 * standard_error) << static_cast<int>(sampler);
+        double mean = 0;
+        const double standard_error =
+            rmse(sampler, 1, 16, kTrials, exact, 0xb1a5u, &mean) / std::sqrt(double(kTrials));
+        EXPECT_NEAR(mean, exact, 4 * standard_error) << static_cast<int>(sampler);
     }
 }
 
