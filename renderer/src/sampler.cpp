@@ -203,30 +203,31 @@ Point2 sample_2d(SamplerKind kind, std::uint64_t pattern, std::uint32_t index,
 
 void sample_range(SamplerKind kind, std::uint64_t pattern, std::uint32_t first, std::uint32_t n,
                   std::uint32_t count, Point2* out) {
-    if (first == 0 && n == count) {
-        sample_pattern(kind, pattern, count, out);
+    const PatternKeys keys(kind, pattern, count);
+    // A grid pattern's points share the permutations of their columns and rows: computed
+    // once per range rather than once per point where the range spans whole rows (a light's
+    // share of its pattern), each as sample_cmj computes it.
+    if (kind != SamplerKind::stratified || keys.m > 64 || n < keys.m) {
+        for (std::uint32_t i = 0; i < n; ++i)
+            out[i] = sample(kind, keys, first + i);
         return;
     }
-    const PatternKeys keys(kind, pattern, count);
-    for (std::uint32_t i = 0; i < n; ++i)
-        out[i] = sample(kind, keys, first + i);
+    std::uint32_t sx[64];
+    for (std::uint32_t c = 0; c < keys.m; ++c)
+        sx[c] = permute(c, keys.m, keys.k[1]);
+    std::uint32_t row = 0xffffffffu, sy = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const std::uint32_t index = first + i;
+        if (index / keys.m != row) {
+            row = index / keys.m;
+            sy = permute(row, keys.n, keys.k[2]);
+        }
+        out[i] = cmj_point(keys, index, sx[index % keys.m], sy);
+    }
 }
 
 void sample_pattern(SamplerKind kind, std::uint64_t pattern, std::uint32_t count, Point2* out) {
-    const PatternKeys keys(kind, pattern, count);
-    if (kind != SamplerKind::stratified || keys.m > 64 || keys.n > 64) {
-        for (std::uint32_t i = 0; i < count; ++i)
-            out[i] = sample(kind, keys, i);
-        return;
-    }
-    // The permutations of columns and rows, once per pattern rather than once per point.
-    std::uint32_t sx[64], sy[64];
-    for (std::uint32_t c = 0; c < keys.m; ++c)
-        sx[c] = permute(c, keys.m, keys.k[1]);
-    for (std::uint32_t r = 0; r < keys.n; ++r)
-        sy[r] = permute(r, keys.n, keys.k[2]);
-    for (std::uint32_t i = 0; i < count; ++i)
-        out[i] = cmj_point(keys, i, sx[i % keys.m], sy[i / keys.m]);
+    sample_range(kind, pattern, 0, count, count, out);
 }
 
 }  // namespace tessera::detail
