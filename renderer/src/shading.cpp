@@ -126,7 +126,7 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
     // describe, not the flat triangle: from the flat one, a light the shading normal still
     // faces is hidden by the neighbouring triangles near the terminator (terminator.h). The
     // shading itself stays at s.point; elsewhere `from` is s.
-    const Surface from = shadow_surface(world_, s, view);
+    const RayOrigins from(shadow_surface(world_, s, view));
     for (std::size_t li = 0; li < world_.lights.size(); ++li) {
         const LightSource& light = world_.lights[li];
         if (light.area) {
@@ -146,7 +146,7 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
             const Vec3 l = to_light / distance;
             const double n_dot_l = dot(n, l);
             if (n_dot_l <= 0) continue;  // the light is behind the surface: no shadow ray
-            const Vec3 origin = offset_origin(from, l);
+            const Vec3& origin = from.origin(l);
             shadow_rays_[count] = {origin, l};
             shadow_tmax_[count] = length(target - origin);
             shadow_n_dot_l_[count] = n_dot_l;
@@ -198,7 +198,7 @@ void Tracer::shadow_factors(const Ray* rays, const double* tmax, int count, Bloc
     }
 }
 
-bool Tracer::probes_agree(const Surface& s, const Surface& from, const Vec3& n,
+bool Tracer::probes_agree(const Surface& s, const RayOrigins& from, const Vec3& n,
                           const LightSource& light, BlockerHint& hint, Color& agreed) {
     // A grid over the light with its corners on the light's corners, as POV-Ray's adaptive
     // area lights start: a blocker that hides part of the light but none of the probes goes
@@ -217,7 +217,7 @@ bool Tracer::probes_agree(const Surface& s, const Surface& from, const Vec3& n,
             // Part of the light behind the surface: the samples are cut by the horizon, not
             // by blockers, and need their own rays.
             if (dot(n, l) <= 0) return false;
-            const Vec3 origin = offset_origin(from, l);  // as the samples' rays start
+            const Vec3& origin = from.origin(l);  // as the samples' rays start
             probe_rays_[count] = {origin, l};
             probe_tmax_[count] = length(target - origin);
             ++count;

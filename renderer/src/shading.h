@@ -67,7 +67,7 @@ class Tracer {
     // `from`, as the samples' do): true with the one transmittance they all agree on in
     // `agreed`, false when they differ or when part of the light is behind the surface (then
     // every sample needs its own ray).
-    bool probes_agree(const Surface& s, const Surface& from, const Vec3& n,
+    bool probes_agree(const Surface& s, const RayOrigins& from, const Vec3& n,
                       const LightSource& light, BlockerHint& hint, Color& agreed);
 
     const WorldData& world_;

@@ -42,4 +42,18 @@ inline Vec3 offset_origin(const Surface& s, const Vec3& dir) {
     return origin;
 }
 
+// The two origins offset_origin() gives for one surface point, worked out once for the many
+// rays that leave it (a light's samples): origin(dir) is offset_origin(s, dir).
+class RayOrigins {
+  public:
+    explicit RayOrigins(const Surface& s)
+        : normal_(s.normal),
+          front_(offset_origin(s, s.normal)),
+          back_(offset_origin(s, -s.normal)) {}
+    const Vec3& origin(const Vec3& dir) const { return dot(dir, normal_) < 0 ? back_ : front_; }
+
+  private:
+    Vec3 normal_, front_, back_;
+};
+
 }  // namespace tessera::detail
