@@ -259,10 +259,9 @@ bool traverse_packet(const Bvh4& bvh, const Ray* rays, Search* const* search, in
     TraversalEntry stack[Bvh4::kStackSize + 3];
     int top = 0;
     stack[top++] = {0, 0.0f};
-    while (top > 0) {
+    float tmax_f = packet_tmax();  // changes only when leaves are visited
+    while (top > 0 && tmax_f >= 0) {
         const TraversalEntry e = stack[--top];
-        const float tmax_f = packet_tmax();
-        if (tmax_f < 0) break;
         if (e.tnear > tmax_f) continue;
         const Bvh4Node& node = nodes[e.child];
         __m128 tnear4;
@@ -292,6 +291,7 @@ bool traverse_packet(const Bvh4& bvh, const Ray* rays, Search* const* search, in
                     search[i]->visit_leaf(Bvh4Node::leaf_first(leaf), Bvh4Node::leaf_count(leaf));
                 }
             }
+            tmax_f = packet_tmax();
         }
         // Inner nodes wait on the stack, nearest on top.
         for (int k = 0; k < n; ++k) {
