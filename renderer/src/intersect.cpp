@@ -220,6 +220,7 @@ class TransmittanceSearch {
     // ray through an edge, reported by both triangles) counts once.
     Color factor() {
         if (blocked_) return {0, 0, 0};
+        if (count_ == 0) return {1, 1, 1};
         Crossing* c = list();
         std::sort(c, c + count_, [](const Crossing& a, const Crossing& b) {
             return a.t < b.t || (a.t == b.t && a.prim < b.prim);

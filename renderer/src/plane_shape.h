@@ -10,12 +10,16 @@ struct PlaneShape {
     Vec3 normal;  // unit length; the front side
 };
 
-// Parameter where the line o + t d meets the plane; false when the ray runs parallel to it.
+// Parameter t > 0 where the ray o + t d meets the plane; false when it runs parallel to the
+// plane or meets it behind its origin. t = num / denom is positive only when the two have one
+// sign, so only then is it divided out (a shadow ray leaving a floor toward a light above
+// it, the common case, needs no division).
 inline bool plane_hit(const PlaneShape& p, const Vec3& o, const Vec3& d, double& t) {
     const double denom = dot(d, p.normal);
-    if (denom == 0) return false;
-    t = dot(p.point - o, p.normal) / denom;
-    return true;
+    const double num = dot(p.point - o, p.normal);
+    if (!(num > 0 ? denom > 0 : num < 0 && denom < 0)) return false;
+    t = num / denom;
+    return t > 0;
 }
 
 // The point moved onto the plane along its normal. A hit point o + t d carries the rounding

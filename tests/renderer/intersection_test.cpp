@@ -87,6 +87,16 @@ TEST(Intersection, PlaneParallelRayMisses) {
     EXPECT_DOUBLE_EQ(t, 2);
 }
 
+TEST(Intersection, PlaneBehindTheOriginOrUnderItIsMissed) {
+    double t;
+    const PlaneShape p{{0, 0, 0}, {0, 1, 0}};
+    EXPECT_FALSE(plane_hit(p, {0, 2, 0}, {0, 1, 0}, t));    // above it, going up
+    EXPECT_FALSE(plane_hit(p, {0, -2, 0}, {0, -1, 0}, t));  // below it, going down
+    EXPECT_FALSE(plane_hit(p, {0, 0, 0}, {0, 1, 0}, t));    // starting on it
+    ASSERT_TRUE(plane_hit(p, {0, -2, 0}, {0, 0.5, 0}, t));  // from below, both signs negative
+    EXPECT_DOUBLE_EQ(t, 4);
+}
+
 TEST(Intersection, SnapToPlaneIsExactForAxisAlignedPlanes) {
     const Vec3 p = snap_to_plane({0.3, 1e-17, -7.25}, {0, 0, 0}, {0, 1, 0});
     EXPECT_EQ(p.y, 0.0);
