@@ -286,6 +286,11 @@ bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
 }
 
 void closest_hits(const WorldData& w, const Ray* rays, int count, Hit* hits, bool* found) {
+    if (!packets_pay(w.bvh)) {
+        for (int i = 0; i < count; ++i)
+            found[i] = closest_hit(w, rays[i], hits[i]);
+        return;
+    }
     std::optional<ClosestSearch> searches[kPacketSize];
     ClosestSearch* search[kPacketSize];
     for (int i = 0; i < count; ++i)
@@ -313,6 +318,11 @@ bool occluded(const WorldData& w, const Ray& ray, double tmax) {
 }
 
 void occluded(const WorldData& w, const Ray* rays, const double* tmax, int count, bool* out) {
+    if (!packets_pay(w.bvh)) {
+        for (int i = 0; i < count; ++i)
+            out[i] = occluded(w, rays[i], tmax[i]);
+        return;
+    }
     std::optional<OcclusionSearch> searches[kPacketSize];
     OcclusionSearch* search[kPacketSize];
     for (int i = 0; i < count; ++i)
@@ -409,6 +419,11 @@ Color transmittance(const WorldData& w, const Ray& ray, double tmax, BlockerHint
 
 void transmittance(const WorldData& w, const Ray* rays, const double* tmax, int count,
                    BlockerHint& hint, Color* out) {
+    if (!packets_pay(w.bvh)) {
+        for (int i = 0; i < count; ++i)
+            out[i] = transmittance(w, rays[i], tmax[i], hint);
+        return;
+    }
     std::optional<TransmittanceSearch> searches[kPacketSize];
     TransmittanceSearch* search[kPacketSize];
     for (int i = 0; i < count; ++i)

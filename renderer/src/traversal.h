@@ -235,6 +235,16 @@ inline int packet_hits_children(const Bvh4Node& n, const PacketFrustum& f, __m12
     return _mm_movemask_ps(_mm_cmple_ps(t0, t1));
 }
 
+// Whether packets pay on this BVH: on a small one (a few dozen nodes: a handful of spheres and
+// polygons, a mesh of a few hundred triangles) there is little traversal to share, and
+// setting up a packet (a box ray for each, the frustum, each ray's own leaf tests) costs more
+// than it saves. Measured with an area light's shadow rays: 7% slower with packets at 4
+// nodes, even at about 30, 5% faster at 69 and 25% at 2,000.
+inline constexpr std::size_t kPacketMinNodes = 32;
+inline bool packets_pay(const Bvh4& bvh) {
+    return bvh.nodes().size() >= kPacketMinNodes;
+}
+
 // Walks the BVH for a packet of rays, each with its own search: a Search has `tmax` (its
 // current limit), done() (nothing more to find) and visit_leaf(first, count). Leaves are
 // offered to every ray whose own box test enters them, so each search sees at least the

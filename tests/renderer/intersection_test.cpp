@@ -322,6 +322,7 @@ TEST(Intersection, PacketsGiveEachRayItsOwnAnswer) {
     s.objects.push_back(Plane{{0, -1, 0}, {0, 1, 0}});
     s.objects.push_back(tessera::Polygon{{{-1, 0, 3}, {1, 0, 3}, {1, 1, 3}, {-1, 1, 3}}});
     const World world(s);
+    ASSERT_TRUE(packets_pay(world.data().bvh));  // else every packet goes ray by ray
     int hits = 0, blocked = 0;
     for (int packet = 0; packet < 300; ++packet) {
         Ray rays[kPacketSize];
@@ -372,7 +373,22 @@ TEST(Intersection, TransmittancePacketsGiveEachRayItsOwnBits) {
     pane.material = glass;
     s.objects.push_back(pane);
     s.objects.push_back(Sphere{{0.9, 2.5, 0.3}, 0.2});
+    // A field of small glass triangles beside and across the rays' way, so that the BVH is
+    // large enough for packets to be used.
+    Mesh field;
+    for (int j = 0; j < 24; ++j) {
+        for (int i = 0; i < 24; ++i) {
+            const auto a = static_cast<std::uint32_t>(field.positions.size());
+            const Vec3 p{-3 + i * 0.25, 1 + 0.05 * ((i + j) % 3), -3 + j * 0.25};
+            field.positions.insert(field.positions.end(),
+                                   {p, p + Vec3{0.1, 0, 0}, p + Vec3{0, 0.02, 0.1}});
+            field.triangles.push_back({a, a + 1, a + 2});
+        }
+    }
+    field.material = glass;
+    s.objects.push_back(field);
     const World world(s);
+    ASSERT_TRUE(packets_pay(world.data().bvh));  // else every packet goes ray by ray
     std::mt19937_64 rng(21);
     std::uniform_real_distribution<double> u(-1, 1);
     int partial = 0;
@@ -395,6 +411,13 @@ TEST(Intersection, TransmittancePacketsGiveEachRayItsOwnBits) {
         }
     }
     EXPECT_GT(partial, 500);  // most rays cross glass: the products are exercised
+}
+
+TEST(Intersection, SmallScenesTraceRayByRay) {
+    Scene s;
+    s.objects.push_back(Sphere{{0, 0, 5}, 1});
+    s.objects.push_back(Sphere{{2, 0, 5}, 1});
+    EXPECT_FALSE(packets_pay(World(s).data().bvh));
 }
 
 TEST(Intersection, BlockerHintChangesOnlyTheSpeed) {
