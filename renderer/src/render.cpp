@@ -49,14 +49,19 @@ RenderResult render(const World& world, const RenderOptions& options) {
 
     RenderResult result;
     result.image = Image(region.width, region.height);
-    std::vector<RenderStats> worker_stats(threads);
+    // Each worker counts its rays in a cache line of its own: counters of two threads on one
+    // line would pass it between their cores at every ray.
+    struct alignas(64) WorkerStats {
+        RenderStats stats;
+    };
+    std::vector<WorkerStats> worker_stats(threads);
     std::mutex report;
     std::atomic<bool> cancelled{false};
     const auto start = std::chrono::steady_clock::now();
 
     detail::run_tiles(tiles.size(), threads, [&](std::size_t index, int worker) {
         const Region& tile = tiles[index];
-        detail::Tracer tracer(w, worker_stats[worker]);
+        detail::Tracer tracer(w, worker_stats[worker].stats);
         // Blocks of 4 x 4 pixels, whose camera rays are traced as packets; the cancel flag is
         // checked before each row of blocks.
         std::vector<Color> pixels(static_cast<std::size_t>(tile.width) * tile.height);
@@ -77,8 +82,8 @@ RenderResult render(const World& world, const RenderOptions& options) {
         return true;
     });
 
-    for (const RenderStats& s : worker_stats)
-        result.stats += s;
+    for (const WorkerStats& s : worker_stats)
+        result.stats += s.stats;
     result.stats.samples = result.stats.camera_rays;
     result.stats.triangles_dropped = w.info.triangles_dropped;
     result.stats.threads = threads;
