@@ -114,19 +114,27 @@ Point2 sample_random(const PatternKeys& keys, std::uint32_t index) {
     return {to_unit(stream(keys.k[0], index)), to_unit(stream(keys.k[1], index))};
 }
 
-// Point `index` of the m x n grid, given the permuted column and row of its fine position:
-// the point lies in cell (column, row) and, inside it, at fine row sy of n and column sx of m,
-// so that the points are also stratified in each axis alone.
-Point2 cmj_point(const PatternKeys& keys, std::uint32_t index, std::uint32_t sx, std::uint32_t sy) {
-    const std::uint32_t m = keys.m, n = keys.n;
-    const double jx = to_unit(stream(keys.k[3], index));
-    const double jy = to_unit(stream(keys.k[4], index));
-    return in_unit_square((index % m + (sy + jx) / n) / m, (index / m + (sx + jy) / m) / n);
+// Point `index` of the m x n grid (cell `column`, `row`: index % m, index / m, known to the
+// caller), given the permuted column and row of its fine position: the point lies in that
+// cell and, inside it, at fine row sy of n and column sx of m, so that the points are also
+// stratified in each axis alone. In units of the fine grid (m n to a side) the corner is an
+// exact integer: one division per axis, and both jitters from one hash (32 bits each, far
+// finer than any fine cell).
+Point2 cmj_point(const PatternKeys& keys, std::uint32_t index, std::uint32_t column,
+                 std::uint32_t row, std::uint32_t sx, std::uint32_t sy) {
+    const std::uint64_t jitter = stream(keys.k[3], index);
+    const double jx = static_cast<double>(jitter >> 32) * kTwoToMinus32;
+    const double jy = static_cast<double>(jitter & 0xffffffffu) * kTwoToMinus32;
+    const double fine = static_cast<double>(keys.m) * keys.n;
+    const double x = static_cast<double>(std::uint64_t{column} * keys.n + sy);
+    const double y = static_cast<double>(std::uint64_t{row} * keys.m + sx);
+    return in_unit_square((x + jx) / fine, (y + jy) / fine);
 }
 
 Point2 sample_cmj(const PatternKeys& keys, std::uint32_t index) {
-    return cmj_point(keys, index, permute(index % keys.m, keys.m, keys.k[1]),
-                     permute(index / keys.m, keys.n, keys.k[2]));
+    const std::uint32_t column = index % keys.m, row = index / keys.m;
+    return cmj_point(keys, index, column, row, permute(column, keys.m, keys.k[1]),
+                     permute(row, keys.n, keys.k[2]));
 }
 
 Point2 sample_sobol(const PatternKeys& keys, std::uint32_t index) {
@@ -215,14 +223,15 @@ void sample_range(SamplerKind kind, std::uint64_t pattern, std::uint32_t first, 
     std::uint32_t sx[64];
     for (std::uint32_t c = 0; c < keys.m; ++c)
         sx[c] = permute(c, keys.m, keys.k[1]);
-    std::uint32_t row = 0xffffffffu, sy = 0;
+    std::uint32_t row = first / keys.m, column = first % keys.m;
+    std::uint32_t sy = permute(row, keys.n, keys.k[2]);
     for (std::uint32_t i = 0; i < n; ++i) {
-        const std::uint32_t index = first + i;
-        if (index / keys.m != row) {
-            row = index / keys.m;
-            sy = permute(row, keys.n, keys.k[2]);
+        if (column == keys.m) {
+            column = 0;
+            sy = permute(++row, keys.n, keys.k[2]);
         }
-        out[i] = cmj_point(keys, index, sx[index % keys.m], sy);
+        out[i] = cmj_point(keys, first + i, column, row, sx[column], sy);
+        ++column;
     }
 }
 
