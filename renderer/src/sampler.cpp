@@ -119,7 +119,7 @@ Point2 sample_random(const PatternKeys& keys, std::uint32_t index) {
 // cell and, inside it, at fine row sy of n and column sx of m, so that the points are also
 // stratified in each axis alone. In units of the fine grid (m n to a side) the corner is an
 // exact integer: one division per axis, and both jitters from one hash (32 bits each, far
-// finer than any fine cell).
+// finer than any fine cell; corner plus jitter is exact for patterns of up to 2^21 points).
 Point2 cmj_point(const PatternKeys& keys, std::uint32_t index, std::uint32_t column,
                  std::uint32_t row, std::uint32_t sx, std::uint32_t sy) {
     const std::uint64_t jitter = stream(keys.k[3], index);
