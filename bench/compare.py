@@ -5,7 +5,8 @@
 
 - POV-Ray 3.7 on the Whitted and soft-shadow scenes (bench/peers/povray), at the same size,
   samples and depth: Tessera's trace time against
-  POV-Ray's own "Trace Time", with both programs' wall time beside it.
+  POV-Ray's own "Trace Time", with both programs' wall time beside it. Each side's best of
+  three rounds that alternate the two programs.
 - POV-Ray on the 1M-triangle terrain of mesh.pov (gen_mesh.py), for reference.
 - Intel Embree 3 on the same rays over terrains of 1k to 4M triangles (bench/embree_bench).
 - The SPD scenes (scenes/spd) under the SPD procedure: times, and ray counts against the
@@ -181,6 +182,23 @@ def read_png(path):
     return width, height, rows
 
 
+def alternating(repeat, threads, run_tessera, run_pov):
+    """Tessera's and POV-Ray's best times of `repeat` rounds that alternate the two (this
+    machine's speed drifts by tens of percent over minutes: best-of-N taken at different
+    moments would compare different machines). run_tessera() gives {threads: render_bench
+    row}; run_pov(t) a povray() result, or None without POV-Ray."""
+    best_t, best_p = {}, {}
+    for _ in range(repeat):
+        for t, r in run_tessera().items():
+            if t not in best_t or float(r["trace_ms"]) < float(best_t[t]["trace_ms"]):
+                best_t[t] = r
+        for t in threads:
+            p = run_pov(t)
+            if p is not None and (t not in best_p or p["trace_s"] < best_p[t]["trace_s"]):
+                best_p[t] = p
+    return best_t, best_p
+
+
 def sky_agreement(tessera_image, pov_image, sky):
     """Fraction of pixels that both images call sky, or both call something else: the same
     hits. POV-Ray is left-handed, so its image is mirrored left for right before comparing."""
@@ -228,8 +246,11 @@ def main():
               ("soft-shadows", os.path.join(ROOT, "scenes", "soft-shadows.json"), "soft.pov")]
     for name, path, pov in scenes:
         view = povray_view(path, size)
-        tess = {int(r["threads"]): r
-                for r in render_bench([path], size, threads, repeat, samples=1, fov=view["camera"]["fov"])}
+        tess, pov_runs = alternating(
+            repeat, threads,
+            lambda: {int(r["threads"]): r for r in render_bench(
+                [path], size, threads, 1, samples=1, fov=view["camera"]["fov"])},
+            lambda t: povray(pov_dir, pov, size, t) if have_pov else None)
         for t in threads:
             r = tess[t]
             wall, image = tessera_wall(view, t)
@@ -237,7 +258,7 @@ def main():
                    "tessera_s": float(r["trace_ms"]) / 1000, "rays": int(r["rays"]),
                    "rays_per_s": float(r["mrays_per_s"]) * 1e6, "tessera_wall_s": wall}
             if have_pov:
-                p = povray(pov_dir, pov, size, t)
+                p = pov_runs[t]
                 row.update(peer="POV-Ray 3.7", peer_s=p["trace_s"], peer_wall_s=p["wall_s"],
                            peer_rays=p["rays"], ratio=row["tessera_s"] / p["trace_s"])
                 if t == threads[0]:  # the images do not depend on the threads
@@ -248,13 +269,16 @@ def main():
 
     # 2. The terrain of mesh.pov (1M triangles) against POV-Ray, for reference.
     tri = 2000 if args.quick else 1000000
-    tess = {int(r["threads"]): r for r in render_bench([f"terrain:{tri}"], size, threads, repeat)}
     mesh_dir = None
     if have_pov:
         mesh_dir = tempfile.mkdtemp()
         n = 708 if not args.quick else 33
         run([sys.executable, os.path.join(pov_dir, "gen_mesh.py"), str(n),
              os.path.join(mesh_dir, "terrain_mesh.inc")])
+    tess, pov_runs = alternating(
+        repeat, threads,
+        lambda: {int(r["threads"]): r for r in render_bench([f"terrain:{tri}"], size, threads, 1)},
+        lambda t: povray(pov_dir, "mesh.pov", size, t, lib=mesh_dir) if mesh_dir else None)
     for t in threads:
         r = tess[t]
         row = {"comparison": "povray", "scene": f"terrain {int(r['triangles'])} triangles",
@@ -262,7 +286,7 @@ def main():
                "rays": int(r["rays"]), "rays_per_s": float(r["mrays_per_s"]) * 1e6,
                "build_s": float(r["build_ms"]) / 1000, "peak_rss_mb": float(r["peak_rss_mb"])}
         if mesh_dir:
-            p = povray(pov_dir, "mesh.pov", size, t, lib=mesh_dir)
+            p = pov_runs[t]
             row.update(peer="POV-Ray 3.7", peer_s=p["trace_s"], peer_wall_s=p["wall_s"],
                        peer_rays=p["rays"], ratio=row["tessera_s"] / p["trace_s"])
         rows.append(row)
