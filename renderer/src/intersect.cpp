@@ -309,11 +309,10 @@ void closest_hits(const WorldData& w, const Ray* rays, int count, Hit* hits, boo
 bool occluded(const WorldData& w, const Ray& ray, double tmax) {
     OcclusionSearch search(w, ray, tmax);
     if (search.occluded) return true;
-    traverse<false>(w.bvh, ray, search.tmax,
-                    [&](std::uint32_t first, std::uint32_t count, double&) {
-                        search.visit_leaf(first, count);
-                        return search.occluded;
-                    });
+    traverse_any(w.bvh, ray, search.tmax, [&](std::uint32_t first, std::uint32_t count) {
+        search.visit_leaf(first, count);
+        return search.occluded;
+    });
     return search.occluded;
 }
 
@@ -408,11 +407,10 @@ Color transmittance(const WorldData& w, const Ray& ray, double tmax, BlockerHint
     TransmittanceSearch search(w, ray, tmax, hint);
     if (!search.done()) {
         // Any order: the crossings are sorted before they are multiplied.
-        traverse<false>(w.bvh, ray, search.tmax,
-                        [&](std::uint32_t first, std::uint32_t count, double&) {
-                            search.visit_leaf(first, count);
-                            return search.done();
-                        });
+        traverse_any(w.bvh, ray, search.tmax, [&](std::uint32_t first, std::uint32_t count) {
+            search.visit_leaf(first, count);
+            return search.done();
+        });
     }
     return search.factor();
 }

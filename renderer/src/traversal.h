@@ -111,28 +111,10 @@ inline int sort_children(const Bvh4Node* nodes, const Bvh4Node& node, int mask, 
     return n;
 }
 
-// The entered children of a node in the order of their slots, for a search that stops at the
-// first hit anywhere (an occlusion test gains nothing from sorting them).
-inline int gather_children(const Bvh4Node* nodes, const Bvh4Node& node, int mask,
-                           TraversalEntry out[4]) {
-    int n = 0;
-    for (; mask != 0; mask &= mask - 1) {
-        const int i = __builtin_ctz(static_cast<unsigned>(mask));
-        if (node.child[i] == Bvh4Node::kEmpty) continue;
-        if (!Bvh4Node::is_leaf(node.child[i])) {
-            const char* p = reinterpret_cast<const char*>(&nodes[node.child[i]]);
-            _mm_prefetch(p, _MM_HINT_T0);
-            _mm_prefetch(p + 64, _MM_HINT_T0);
-        }
-        out[n++] = {node.child[i], 0.0f};
-    }
-    return n;
-}
-
 // Walks the BVH for one ray: visit(first, count, tmax) for every leaf whose box the ray
-// enters before tmax, nearer boxes first when kNearestFirst; visit may shrink tmax, and
+// enters before tmax, nearer boxes first; visit may shrink tmax, and
 // returns true to stop.
-template <bool kNearestFirst = true, class Visit>
+template <class Visit>
 void traverse(const Bvh4& bvh, const Ray& ray, double& tmax, Visit&& visit) {
     if (bvh.empty()) return;
     const BoxRay box_ray(ray);
@@ -153,8 +135,7 @@ void traverse(const Bvh4& bvh, const Ray& ray, double& tmax, Visit&& visit) {
             alignas(16) float tn[4];
             _mm_store_ps(tn, tnear4);
             TraversalEntry h[4] = {};
-            const int n = kNearestFirst ? sort_children(nodes, node, mask, tn, h)
-                                        : gather_children(nodes, node, mask, h);
+            const int n = sort_children(nodes, node, mask, tn, h);
             if (n > 0) {
                 // All but the nearest wait on the stack: three unconditional stores (a loop
                 // here would become a call to memcpy); the nearest is visited next.
@@ -170,7 +151,40 @@ void traverse(const Bvh4& bvh, const Ray& ray, double& tmax, Visit&& visit) {
         do {
             if (top == 0) return;
             current = stack[--top];
-        } while (kNearestFirst && current.tnear > float_up(tmax));
+        } while (current.tnear > float_up(tmax));
+    }
+}
+
+// Walks the BVH for a search that may stop at any hit (an occlusion or transmittance test,
+// whose limit never changes): the leaves a node's box test enters are visited at once, in
+// the order of its slots, and only its inner children wait on the stack; visit(first, count)
+// returns true to stop. Nothing is sorted, and a leaf takes no trip through the stack.
+template <class Visit>
+void traverse_any(const Bvh4& bvh, const Ray& ray, double tmax, Visit&& visit) {
+    if (bvh.empty()) return;
+    const BoxRay box_ray(ray);
+    const __m128 tmax4 = _mm_set1_ps(float_up(tmax));
+    const Bvh4Node* nodes = bvh.nodes().data();
+    // Each node puts at most four inner children on the stack and takes one off.
+    std::uint32_t stack[Bvh4::kStackSize + 4];
+    int top = 0;
+    std::uint32_t current = 0;
+    for (;;) {
+        const Bvh4Node& node = nodes[current];
+        __m128 tnear4;
+        for (int mask = hit_children(node, box_ray, tmax4, tnear4); mask != 0; mask &= mask - 1) {
+            const std::uint32_t child = node.child[__builtin_ctz(static_cast<unsigned>(mask))];
+            if (Bvh4Node::is_leaf(child)) {
+                if (visit(Bvh4Node::leaf_first(child), Bvh4Node::leaf_count(child))) return;
+            } else {
+                const char* p = reinterpret_cast<const char*>(&nodes[child]);
+                _mm_prefetch(p, _MM_HINT_T0);
+                _mm_prefetch(p + 64, _MM_HINT_T0);
+                stack[top++] = child;
+            }
+        }
+        if (top == 0) return;
+        current = stack[--top];
     }
 }
 
