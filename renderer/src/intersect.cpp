@@ -273,6 +273,27 @@ class TransmittanceSearch {
     std::vector<Crossing> spilled_;
 };
 
+// `count` rays, each with its own Search (make(slot, i) builds ray i's in `slot`), as one
+// packet where packets pay on this BVH and the rays are coherent enough for one, each search
+// then handed to answer(i, search); otherwise each ray alone, alone(i).
+template <class Search, class Make, class Answer, class Alone>
+void packet_or_alone(const WorldData& w, const Ray* rays, int count, Make&& make, Answer&& answer,
+                     Alone&& alone) {
+    if (packets_pay(w.bvh)) {
+        std::optional<Search> searches[kPacketSize];
+        Search* search[kPacketSize];
+        for (int i = 0; i < count; ++i)
+            search[i] = &make(searches[i], i);
+        if (traverse_packet(w.bvh, rays, search, count)) {
+            for (int i = 0; i < count; ++i)
+                answer(i, *search[i]);
+            return;
+        }
+    }
+    for (int i = 0; i < count; ++i)
+        alone(i);
+}
+
 }  // namespace
 
 bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
@@ -286,24 +307,16 @@ bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
 }
 
 void closest_hits(const WorldData& w, const Ray* rays, int count, Hit* hits, bool* found) {
-    if (!packets_pay(w.bvh)) {
-        for (int i = 0; i < count; ++i)
-            found[i] = closest_hit(w, rays[i], hits[i]);
-        return;
-    }
-    std::optional<ClosestSearch> searches[kPacketSize];
-    ClosestSearch* search[kPacketSize];
-    for (int i = 0; i < count; ++i)
-        search[i] = &searches[i].emplace(w, rays[i]);
-    if (!traverse_packet(w.bvh, rays, search, count)) {
-        for (int i = 0; i < count; ++i)
-            found[i] = closest_hit(w, rays[i], hits[i]);
-        return;
-    }
-    for (int i = 0; i < count; ++i) {
-        hits[i] = search[i]->hit;
-        found[i] = search[i]->found;
-    }
+    packet_or_alone<ClosestSearch>(
+        w, rays, count,
+        [&](std::optional<ClosestSearch>& slot, int i) -> ClosestSearch& {
+            return slot.emplace(w, rays[i]);
+        },
+        [&](int i, const ClosestSearch& search) {
+            hits[i] = search.hit;
+            found[i] = search.found;
+        },
+        [&](int i) { found[i] = closest_hit(w, rays[i], hits[i]); });
 }
 
 bool occluded(const WorldData& w, const Ray& ray, double tmax) {
@@ -317,22 +330,13 @@ bool occluded(const WorldData& w, const Ray& ray, double tmax) {
 }
 
 void occluded(const WorldData& w, const Ray* rays, const double* tmax, int count, bool* out) {
-    if (!packets_pay(w.bvh)) {
-        for (int i = 0; i < count; ++i)
-            out[i] = occluded(w, rays[i], tmax[i]);
-        return;
-    }
-    std::optional<OcclusionSearch> searches[kPacketSize];
-    OcclusionSearch* search[kPacketSize];
-    for (int i = 0; i < count; ++i)
-        search[i] = &searches[i].emplace(w, rays[i], tmax[i]);
-    if (!traverse_packet(w.bvh, rays, search, count)) {
-        for (int i = 0; i < count; ++i)
-            out[i] = occluded(w, rays[i], tmax[i]);
-        return;
-    }
-    for (int i = 0; i < count; ++i)
-        out[i] = search[i]->occluded;
+    packet_or_alone<OcclusionSearch>(
+        w, rays, count,
+        [&](std::optional<OcclusionSearch>& slot, int i) -> OcclusionSearch& {
+            return slot.emplace(w, rays[i], tmax[i]);
+        },
+        [&](int i, const OcclusionSearch& search) { out[i] = search.occluded; },
+        [&](int i) { out[i] = occluded(w, rays[i], tmax[i]); });
 }
 
 Surface surface_at(const WorldData& w, const Ray& ray, const Hit& hit) {
@@ -417,22 +421,13 @@ Color transmittance(const WorldData& w, const Ray& ray, double tmax, BlockerHint
 
 void transmittance(const WorldData& w, const Ray* rays, const double* tmax, int count,
                    BlockerHint& hint, Color* out) {
-    if (!packets_pay(w.bvh)) {
-        for (int i = 0; i < count; ++i)
-            out[i] = transmittance(w, rays[i], tmax[i], hint);
-        return;
-    }
-    std::optional<TransmittanceSearch> searches[kPacketSize];
-    TransmittanceSearch* search[kPacketSize];
-    for (int i = 0; i < count; ++i)
-        search[i] = &searches[i].emplace(w, rays[i], tmax[i], hint);
-    if (!traverse_packet(w.bvh, rays, search, count)) {
-        for (int i = 0; i < count; ++i)
-            out[i] = transmittance(w, rays[i], tmax[i], hint);
-        return;
-    }
-    for (int i = 0; i < count; ++i)
-        out[i] = search[i]->factor();
+    packet_or_alone<TransmittanceSearch>(
+        w, rays, count,
+        [&](std::optional<TransmittanceSearch>& slot, int i) -> TransmittanceSearch& {
+            return slot.emplace(w, rays[i], tmax[i], hint);
+        },
+        [&](int i, TransmittanceSearch& search) { out[i] = search.factor(); },
+        [&](int i) { out[i] = transmittance(w, rays[i], tmax[i], hint); });
 }
 
 }  // namespace tessera::detail
