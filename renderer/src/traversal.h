@@ -88,20 +88,23 @@ struct TraversalEntry {
     float tnear;
 };
 
+// Fetches a node (two cache lines) ahead of its visit: on a large scene the traversal waits on
+// memory more than it computes.
+inline void prefetch(const Bvh4Node& node) {
+    const char* p = reinterpret_cast<const char*>(&node);
+    _mm_prefetch(p, _MM_HINT_T0);
+    _mm_prefetch(p + 64, _MM_HINT_T0);
+}
+
 // Sorts the entered children of a node by entry distance, farthest first, into `out`;
-// returns their number. Empty leaves are dropped. The inner ones are prefetched: on a large
-// scene the traversal waits on memory more than it computes.
+// returns their number. Empty leaves are dropped; the inner ones are prefetched.
 inline int sort_children(const Bvh4Node* nodes, const Bvh4Node& node, int mask, const float tn[4],
                          TraversalEntry out[4]) {
     int n = 0;
     for (; mask != 0; mask &= mask - 1) {
         const int i = __builtin_ctz(static_cast<unsigned>(mask));
         if (node.child[i] == Bvh4Node::kEmpty) continue;
-        if (!Bvh4Node::is_leaf(node.child[i])) {
-            const char* p = reinterpret_cast<const char*>(&nodes[node.child[i]]);
-            _mm_prefetch(p, _MM_HINT_T0);
-            _mm_prefetch(p + 64, _MM_HINT_T0);
-        }
+        if (!Bvh4Node::is_leaf(node.child[i])) prefetch(nodes[node.child[i]]);
         const TraversalEntry e{node.child[i], tn[i]};
         int j = n++;
         for (; j > 0 && out[j - 1].tnear < e.tnear; --j)
@@ -177,9 +180,7 @@ void traverse_any(const Bvh4& bvh, const Ray& ray, double tmax, Visit&& visit) {
             if (Bvh4Node::is_leaf(child)) {
                 if (visit(Bvh4Node::leaf_first(child), Bvh4Node::leaf_count(child))) return;
             } else {
-                const char* p = reinterpret_cast<const char*>(&nodes[child]);
-                _mm_prefetch(p, _MM_HINT_T0);
-                _mm_prefetch(p + 64, _MM_HINT_T0);
+                prefetch(nodes[child]);
                 stack[top++] = child;
             }
         }
