@@ -419,6 +419,20 @@ Color transmittance(const WorldData& w, const Ray& ray, double tmax, BlockerHint
     return search.factor();
 }
 
+Color transmittance(const WorldData& w, const Ray& ray, double tmax, BlockerHint& hint,
+                    const std::uint32_t* items, std::size_t count) {
+    // The last blocker is worth a test first only if it may lie on this ray at all.
+    if (hint.valid && std::none_of(items, items + count, [&](std::uint32_t i) {
+            return w.items[i].bits == hint.blocker.bits;
+        })) {
+        hint.valid = false;
+    }
+    TransmittanceSearch search(w, ray, tmax, hint);
+    for (std::size_t k = 0; k < count && !search.done(); ++k)
+        search.visit_leaf(items[k], 1);
+    return search.factor();
+}
+
 void transmittance(const WorldData& w, const Ray* rays, const double* tmax, int count,
                    BlockerHint& hint, Color* out) {
     packet_or_alone<TransmittanceSearch>(

@@ -51,6 +51,11 @@ struct BlockerHint {
 // surface colour over every surface crossing on the way.
 Color transmittance(const WorldData& world, const Ray& ray, double tmax, BlockerHint& hint);
 
+// transmittance() where only the items w.items[items[0 .. count - 1]] can lie on the ray (and
+// the planes): the same answer, from those items alone (light_cull.h).
+Color transmittance(const WorldData& world, const Ray& ray, double tmax, BlockerHint& hint,
+                    const std::uint32_t* items, std::size_t count);
+
 // transmittance() for `count` (at most kPacketSize) rays, each with its own limit: the same
 // answers, sharing the traversal when the rays are coherent (the shadow rays of one point
 // toward the samples of an area light).

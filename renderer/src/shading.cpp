@@ -5,6 +5,7 @@
 
 #include "hash.h"
 #include "intersect.h"
+#include "light_cull.h"
 #include "pattern.h"
 #include "portable_math.h"
 #include "refraction.h"
@@ -13,6 +14,11 @@
 
 namespace tessera::detail {
 namespace {
+
+// Fewest shadow rays from one point to one light for which culling the items first pays
+// (light_cull.h): it costs a box test per item, about what a ray's walk through a small BVH
+// costs.
+constexpr int kCullMinRays = 4;
 
 // Branch labels for the keys of child rays and light sample patterns.
 enum : std::uint64_t { kReflected = 1, kRefracted = 2, kLightBase = 16 };
@@ -163,8 +169,17 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
             std::fill_n(shadow_.begin(), count, agreed);
         } else {
             stats_.shadow_rays += static_cast<std::uint64_t>(count);
-            shadow_factors(shadow_rays_.data(), shadow_tmax_.data(), count, hints_[li],
-                           shadow_.data());
+            // Many rays from one point to an area light: first the few items they may meet.
+            if (count >= kCullMinRays &&
+                items_toward_light(world_, s.point, from.spread(s.point), light, culled_)) {
+                for (int i = 0; i < count; ++i) {
+                    shadow_[i] = transmittance(world_, shadow_rays_[i], shadow_tmax_[i], hints_[li],
+                                               culled_.data(), culled_.size());
+                }
+            } else {
+                shadow_factors(shadow_rays_.data(), shadow_tmax_.data(), count, hints_[li],
+                               shadow_.data());
+            }
         }
         // ...and summed in the order of the samples.
         for (int i = 0; i < count; ++i) {

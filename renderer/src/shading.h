@@ -79,6 +79,7 @@ class Tracer {
     std::vector<double> shadow_tmax_;
     std::vector<double> shadow_n_dot_l_;
     std::vector<Color> shadow_;
+    std::vector<std::uint32_t> culled_;  // the items an area light's shadow rays may meet
     // Scratch space for an adaptive area light's probe rays.
     std::vector<Ray> probe_rays_;
     std::vector<double> probe_tmax_;

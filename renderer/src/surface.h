@@ -1,6 +1,8 @@
 // The surface at a ray's closest hit, and where rays that leave it start.
 #pragma once
 
+#include <algorithm>
+
 #include <cstdint>
 
 #include "float_bounds.h"
@@ -51,6 +53,8 @@ class RayOrigins {
           front_(offset_origin(s, s.normal)),
           back_(offset_origin(s, -s.normal)) {}
     const Vec3& origin(const Vec3& dir) const { return dot(dir, normal_) < 0 ? back_ : front_; }
+    // How far from `p` the origins lie, at most.
+    double spread(const Vec3& p) const { return std::max(length(front_ - p), length(back_ - p)); }
 
   private:
     Vec3 normal_, front_, back_;

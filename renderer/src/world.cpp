@@ -7,6 +7,7 @@
 #include <string>
 #include <type_traits>
 
+#include "light_cull.h"
 #include "mesh_transform.h"
 #include "tessera/validate.h"
 #include "unit_vector.h"
@@ -212,7 +213,10 @@ class WorldBuilder {
         for (std::size_t i = 0; i < kinds_.size(); ++i)
             grouped[i] = kinds_[i].kind() == PrimKind::triangle;
         const Bvh bvh2 = Bvh::build(boxes_, grouped);
-        boxes_ = {};
+        // A small world keeps its items' boxes for the light cull (there are at most as
+        // many items as primitives).
+        const bool keep_bounds = kinds_.size() <= kCullMaxItems;
+        if (!keep_bounds) boxes_ = {};
         std::vector<SphereShape> spheres;
         std::vector<std::uint32_t> sphere_material;
         std::vector<PolygonShape> polygons;
@@ -229,10 +233,12 @@ class WorldBuilder {
                 if (ref.kind() == PrimKind::triangle) {
                     leaf_triangles.push_back(i);
                 } else if (ref.kind() == PrimKind::sphere) {
+                    if (keep_bounds) d.item_bounds.push_back(boxes_[order[k]]);
                     d.items.push_back(PrimRef::make(PrimKind::sphere, spheres.size()));
                     spheres.push_back(d.spheres[i]);
                     sphere_material.push_back(d.sphere_material[i]);
                 } else if (ref.kind() == PrimKind::polygon) {
+                    if (keep_bounds) d.item_bounds.push_back(boxes_[order[k]]);
                     d.items.push_back(PrimRef::make(PrimKind::polygon, polygons.size()));
                     polygons.push_back(d.polygons[i]);
                     polygon_material.push_back(d.polygon_material[i]);
@@ -269,6 +275,7 @@ class WorldBuilder {
                 }
                 for (; lane < 4; ++lane)
                     block.triangle[lane] = kNoTriangle;
+                if (keep_bounds) d.item_bounds.push_back(block_bounds(block, anchor));
                 d.triangle_blocks.push_back(block);
                 d.items.push_back(PrimRef::make(PrimKind::triangle, index));
             }
@@ -281,12 +288,32 @@ class WorldBuilder {
         d.polygon_material = std::move(polygon_material);
         d.info.triangles = triangles_.size();
         triangles_ = {};
+        boxes_ = {};
         kinds_ = {};
         d.info.primitives = d.items.size();
         d.info.bvh_nodes = d.bvh.nodes().size();
         d.info.bvh_bytes = d.bvh.nodes().size() * sizeof(Bvh4Node) +
                            d.items.size() * sizeof(PrimRef) +
                            d.triangle_blocks.size() * sizeof(Triangle4);
+    }
+
+    // The box of a block's triangles as its test sees them (the float vertices), grown by
+    // the test's own error: the local origin and the shear rounded to float, relative to
+    // the anchor and the object's reach (a 16th of a float digit's worth to spare).
+    static Aabb block_bounds(const Triangle4& block, const Vec3& anchor) {
+        const double unit = block_unit(block.exponent);
+        Aabb box;
+        for (int lane = 0; lane < 4 && block.triangle[lane] != kNoTriangle; ++lane) {
+            for (int v = 0; v < 3; ++v) {
+                box.extend(anchor +
+                           Vec3{block.v[v][0][lane], block.v[v][1][lane], block.v[v][2][lane]} *
+                               unit);
+            }
+        }
+        const double grow = 0x1p-20 * (max_component(abs(anchor)) + block.reach * unit);
+        box.lo = box.lo - Vec3{grow, grow, grow};
+        box.hi = box.hi + Vec3{grow, grow, grow};
+        return box;
     }
 
     // A triangle as the scene gives it, until the BVH says which block it goes into.

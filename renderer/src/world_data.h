@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "aabb.h"
 #include "bvh4.h"
 #include "camera.h"
 #include "plane_shape.h"
@@ -78,6 +79,9 @@ struct WorldData {
 
     Bvh4 bvh;
     std::vector<PrimRef> items;  // the leaves' items, each leaf a range of them
+    // Per item, a box that holds every hit its test can report (its rounding included);
+    // kept only on worlds of at most kCullMaxItems items, for light_cull.h.
+    std::vector<Aabb> item_bounds;
 
     WorldInfo info;
 };
