@@ -51,17 +51,23 @@ Scene cluttered_scene(std::mt19937_64& rng) {
     return s;
 }
 
+// An area light as the world holds it: only its rectangle matters to the cull.
+LightSource rect_light(const Vec3& corner, const Vec3& edge_u, const Vec3& edge_v) {
+    LightSource light;
+    light.area = true;
+    light.position = corner;
+    light.edge_u = edge_u;
+    light.edge_v = edge_v;
+    return light;
+}
+
 TEST(LightCull, CulledRaysFindExactlyWhatTheFullSearchFinds) {
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(0, 1);
     const World world(cluttered_scene(rng));
     const WorldData& w = world.data();
     ASSERT_FALSE(w.item_bounds.empty());
-    LightSource light;
-    light.area = true;
-    light.position = {-3, 7, -3};
-    light.edge_u = {6, 0, 0};
-    light.edge_v = {0, 0.5, 6};
+    const LightSource light = rect_light({-3, 7, -3}, {6, 0, 0}, {0, 0.5, 6});
     std::vector<std::uint32_t> items;
     std::size_t kept = 0, offered = 0, blocked = 0, tinted = 0, clear = 0;
     for (int p = 0; p < 2000; ++p) {
@@ -104,11 +110,7 @@ TEST(LightCull, RaysThatGrazeAnItemKeepIt) {
     s.objects.push_back(Sphere{{1 + 0.5, 5, 0}, 0.5 + 1e-9});
     s.objects.push_back(Sphere{{1 + 0.5 + 1e-3, 5, 0}, 0.5});
     const World world(s);
-    LightSource light;
-    light.area = true;
-    light.position = {-1, 10, -1};
-    light.edge_u = {2, 0, 0};
-    light.edge_v = {0, 0, 2};
+    const LightSource light = rect_light({-1, 10, -1}, {2, 0, 0}, {0, 0, 2});
     std::vector<std::uint32_t> items;
     ASSERT_TRUE(items_toward_light(world.data(), {1, 0, 0}, 0, light, items));
     ASSERT_EQ(items.size(), 1u);
@@ -119,11 +121,7 @@ TEST(LightCull, NoCullWithoutAPyramidOrOnLargeWorlds) {
     Scene s;
     s.objects.push_back(Sphere{{0, 5, 0}, 1});
     const World small(s);
-    LightSource light;
-    light.area = true;
-    light.position = {-1, 10, -1};
-    light.edge_u = {2, 0, 0};
-    light.edge_v = {0, 0, 2};
+    const LightSource light = rect_light({-1, 10, -1}, {2, 0, 0}, {0, 0, 2});
     std::vector<std::uint32_t> items{1, 2, 3};
     // A point in the light's own plane.
     EXPECT_FALSE(items_toward_light(small.data(), {5, 10, 5}, 0, light, items));
