@@ -11,6 +11,7 @@ add_library(tessera_renderer STATIC
     src/mesh_transform.cpp
     src/nff_reader.cpp
     src/obj_reader.cpp
+    src/light_buffer.cpp
     src/light_cull.cpp
     src/pixel_block.cpp
     src/polygon_shape.cpp

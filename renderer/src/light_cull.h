@@ -22,6 +22,7 @@ namespace tessera::detail {
 // for this cull: on larger ones the packets share the walk instead, and the boxes would
 // only cost memory.
 inline constexpr std::size_t kCullMaxItems = 64;
+static_assert(kCullMaxItems <= 64, "a light buffer's cell is a 64-bit mask of items");
 
 // Into `out` (cleared first), the indices into w.items of the items that a shadow ray may
 // meet on its way from within `slack` of `point` toward a point of the area light's

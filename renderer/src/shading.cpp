@@ -169,9 +169,7 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
             std::fill_n(shadow_.begin(), count, agreed);
         } else {
             stats_.shadow_rays += static_cast<std::uint64_t>(count);
-            // Many rays from one point to an area light: first the few items they may meet.
-            if (count >= kCullMinRays &&
-                items_toward_light(world_, s.point, from.spread(s.point), light, culled_)) {
+            if (candidate_items(li, s.point, from.spread(s.point), count)) {
                 for (int i = 0; i < count; ++i) {
                     shadow_[i] = transmittance(world_, shadow_rays_[i], shadow_tmax_[i], hints_[li],
                                                culled_.data(), culled_.size());
@@ -199,6 +197,21 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
         }
     }
     return sum;
+}
+
+bool Tracer::candidate_items(std::size_t li, const Vec3& point, double slack, int count) {
+    const LightSource& light = world_.lights[li];
+    // Many rays from one point to an area light: the items of the pyramid they span.
+    if (light.area) {
+        return count >= kCullMinRays && items_toward_light(world_, point, slack, light, culled_);
+    }
+    // A point light: the items of the point's cell of its light buffer.
+    std::uint64_t mask;
+    if (count == 0 || !world_.light_buffers[li].candidates(point, slack, mask)) return false;
+    culled_.clear();
+    for (; mask != 0; mask &= mask - 1)
+        culled_.push_back(static_cast<std::uint32_t>(__builtin_ctzll(mask)));
+    return true;
 }
 
 void Tracer::shadow_factors(const Ray* rays, const double* tmax, int count, BlockerHint& hint,

@@ -46,6 +46,10 @@ class WorldBuilder {
             std::visit([this](const auto& o) { add(o); }, scene_.objects[i]);
         }
         build_bvh();
+        for (const LightSource& light : d_->lights) {
+            d_->light_buffers.push_back(light.area ? LightBuffer()
+                                                   : LightBuffer(light.position, d_->item_bounds));
+        }
         d_->info.triangles_dropped = dropped_;
         return std::move(d_);
     }

@@ -8,6 +8,7 @@
 #include "aabb.h"
 #include "bvh4.h"
 #include "camera.h"
+#include "light_buffer.h"
 #include "plane_shape.h"
 #include "polygon_shape.h"
 #include "sphere_shape.h"
@@ -82,6 +83,8 @@ struct WorldData {
     // Per item, a box that holds every hit its test can report (its rounding included);
     // kept only on worlds of at most kCullMaxItems items, for light_cull.h.
     std::vector<Aabb> item_bounds;
+    // Per light: a point light's light buffer where there are item boxes (light_buffer.h).
+    std::vector<LightBuffer> light_buffers;
 
     WorldInfo info;
 };
