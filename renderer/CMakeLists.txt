@@ -1,5 +1,6 @@
 # The tracer core: a library with no HTTP, no Asio and no JSON types in its public headers.
 add_library(tessera_renderer STATIC
+    src/bundle_cull.cpp
     src/bvh.cpp
     src/bvh4.cpp
     src/camera.cpp
@@ -8,11 +9,10 @@ add_library(tessera_renderer STATIC
     src/image_io.cpp
     src/intersect.cpp
     src/json_reader.cpp
+    src/light_buffer.cpp
     src/mesh_transform.cpp
     src/nff_reader.cpp
     src/obj_reader.cpp
-    src/light_buffer.cpp
-    src/light_cull.cpp
     src/pixel_block.cpp
     src/polygon_shape.cpp
     src/region.cpp

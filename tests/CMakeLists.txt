@@ -11,6 +11,7 @@ endif()
 # One test binary per component; each test is its own ctest entry (gtest_discover_tests).
 add_executable(renderer_tests
     renderer/adaptive_light_test.cpp
+    renderer/bundle_cull_test.cpp
     renderer/bvh_test.cpp
     renderer/camera_test.cpp
     renderer/adaptive_sampling_test.cpp
@@ -20,7 +21,6 @@ add_executable(renderer_tests
     renderer/image_test.cpp
     renderer/intersection_test.cpp
     renderer/light_buffer_test.cpp
-    renderer/light_cull_test.cpp
     renderer/nff_reader_test.cpp
     renderer/obj_reader_test.cpp
     renderer/point_light_falloff_test.cpp

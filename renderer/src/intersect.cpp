@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "bundle_cull.h"
 #include "pattern.h"
 #include "traversal.h"
 #include "unit_vector.h"
@@ -294,6 +295,10 @@ void packet_or_alone(const WorldData& w, const Ray* rays, int count, Make&& make
         alone(i);
 }
 
+// Fewest rays of a bundle for which culling the items first pays (bundle_cull.h): it costs a
+// box test per item, about what one ray's walk through a small BVH costs.
+constexpr int kBundleMinRays = 4;
+
 }  // namespace
 
 bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
@@ -307,6 +312,19 @@ bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
 }
 
 void closest_hits(const WorldData& w, const Ray* rays, int count, Hit* hits, bool* found) {
+    // Rays from one origin on a small world (a block's camera rays): the items of their
+    // pyramid only.
+    ItemList items;
+    if (count >= kBundleMinRays && items_along(w, rays, count, items)) {
+        for (int i = 0; i < count; ++i) {
+            ClosestSearch search(w, rays[i]);
+            for (std::size_t k = 0; k < items.count; ++k)
+                search.visit_leaf(items.item[k], 1);
+            hits[i] = search.hit;
+            found[i] = search.found;
+        }
+        return;
+    }
     packet_or_alone<ClosestSearch>(
         w, rays, count,
         [&](std::optional<ClosestSearch>& slot, int i) -> ClosestSearch& {

@@ -52,7 +52,7 @@ struct BlockerHint {
 Color transmittance(const WorldData& world, const Ray& ray, double tmax, BlockerHint& hint);
 
 // transmittance() where only the items w.items[items[0 .. count - 1]] can lie on the ray (and
-// the planes): the same answer, from those items alone (light_cull.h).
+// the planes): the same answer, from those items alone (bundle_cull.h).
 Color transmittance(const WorldData& world, const Ray& ray, double tmax, BlockerHint& hint,
                     const std::uint32_t* items, std::size_t count);
 

@@ -30,10 +30,11 @@ struct FaceOf {
     }
 };
 
-// The cell of face coordinate c in [-1, 1], clamped to the grid.
+// The cell of face coordinate c in [-1, 1], clamped to the grid (truncation is the floor
+// once clamped at 0).
 int cell_of(double c) {
-    const double i = std::floor((c + 1) * (LightBuffer::kSide / 2.0));
-    return static_cast<int>(std::clamp(i, 0.0, LightBuffer::kSide - 1.0));
+    const double i = (c + 1) * (LightBuffer::kSide / 2.0);
+    return static_cast<int>(std::clamp(i, 0.0, LightBuffer::kSide - 0.5));
 }
 
 }  // namespace
@@ -97,8 +98,11 @@ bool LightBuffer::candidates(const Vec3& point, double slack, std::uint64_t& mas
     const FaceOf f(q);
     const double d = std::abs(q[f.axis]);
     if (!(d > 0)) return false;
+    // (One division: the cells' margin covers the product's rounding.)
+    const double inv = 1 / d;
     const int face = 2 * f.axis + f.negative;
-    mask = cells_[(face * kSide + cell_of(q[f.b] / d)) * kSide + cell_of(q[f.a] / d)] | near_items_;
+    mask = cells_[(face * kSide + cell_of(q[f.b] * inv)) * kSide + cell_of(q[f.a] * inv)] |
+           near_items_;
     return true;
 }
 

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bundle_cull.h"
 #include "hash.h"
 #include "intersect.h"
-#include "light_cull.h"
 #include "pattern.h"
 #include "portable_math.h"
 #include "refraction.h"
@@ -16,7 +16,7 @@ namespace tessera::detail {
 namespace {
 
 // Fewest shadow rays from one point to one light for which culling the items first pays
-// (light_cull.h): it costs a box test per item, about what a ray's walk through a small BVH
+// (bundle_cull.h): it costs a box test per item, about what a ray's walk through a small BVH
 // costs.
 constexpr int kCullMinRays = 4;
 
@@ -133,6 +133,7 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
     // faces is hidden by the neighbouring triangles near the terminator (terminator.h). The
     // shading itself stays at s.point; elsewhere `from` is s.
     const RayOrigins from(shadow_surface(world_, s, view));
+    const double slack = from.spread(s.point);  // of the origins from the point aimed from
     for (std::size_t li = 0; li < world_.lights.size(); ++li) {
         const LightSource& light = world_.lights[li];
         if (light.area) {
@@ -169,10 +170,10 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
             std::fill_n(shadow_.begin(), count, agreed);
         } else {
             stats_.shadow_rays += static_cast<std::uint64_t>(count);
-            if (candidate_items(li, s.point, from.spread(s.point), count)) {
+            if (candidate_items(li, s.point, slack, count)) {
                 for (int i = 0; i < count; ++i) {
                     shadow_[i] = transmittance(world_, shadow_rays_[i], shadow_tmax_[i], hints_[li],
-                                               culled_.data(), culled_.size());
+                                               culled_.item, culled_.count);
                 }
             } else {
                 shadow_factors(shadow_rays_.data(), shadow_tmax_.data(), count, hints_[li],
@@ -208,9 +209,9 @@ bool Tracer::candidate_items(std::size_t li, const Vec3& point, double slack, in
     // A point light: the items of the point's cell of its light buffer.
     std::uint64_t mask;
     if (count == 0 || !world_.light_buffers[li].candidates(point, slack, mask)) return false;
-    culled_.clear();
+    culled_.count = 0;
     for (; mask != 0; mask &= mask - 1)
-        culled_.push_back(static_cast<std::uint32_t>(__builtin_ctzll(mask)));
+        culled_.item[culled_.count++] = static_cast<std::uint32_t>(__builtin_ctzll(mask));
     return true;
 }
 

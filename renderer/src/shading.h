@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "bundle_cull.h"
 #include "hash.h"
 #include "intersect.h"
 #include "ray.h"
@@ -62,7 +63,7 @@ class Tracer {
     // Transmittances of `count` shadow rays toward one light, as packets where they can share
     // the traversal.
     // Into culled_, the items that the `count` shadow rays toward light `li` from within
-    // `slack` of `point` may meet; false where there is no such list to make (light_cull.h,
+    // `slack` of `point` may meet; false where there is no such list to make (bundle_cull.h,
     // light_buffer.h), and the rays walk the BVH.
     bool candidate_items(std::size_t li, const Vec3& point, double slack, int count);
     void shadow_factors(const Ray* rays, const double* tmax, int count, BlockerHint& hint,
@@ -83,7 +84,7 @@ class Tracer {
     std::vector<double> shadow_tmax_;
     std::vector<double> shadow_n_dot_l_;
     std::vector<Color> shadow_;
-    std::vector<std::uint32_t> culled_;  // the items an area light's shadow rays may meet
+    ItemList culled_;  // the items a light's shadow rays from one point may meet
     // Scratch space for an adaptive area light's probe rays.
     std::vector<Ray> probe_rays_;
     std::vector<double> probe_tmax_;

@@ -7,7 +7,7 @@
 #include <string>
 #include <type_traits>
 
-#include "light_cull.h"
+#include "bundle_cull.h"
 #include "mesh_transform.h"
 #include "tessera/validate.h"
 #include "unit_vector.h"

@@ -81,7 +81,7 @@ struct WorldData {
     Bvh4 bvh;
     std::vector<PrimRef> items;  // the leaves' items, each leaf a range of them
     // Per item, a box that holds every hit its test can report (its rounding included);
-    // kept only on worlds of at most kCullMaxItems items, for light_cull.h.
+    // kept only on worlds of at most kCullMaxItems items, for bundle_cull.h.
     std::vector<Aabb> item_bounds;
     // Per light: a point light's light buffer where there are item boxes (light_buffer.h).
     std::vector<LightBuffer> light_buffers;

@@ -1,4 +1,4 @@
-// A test scene for the shadow-ray culls (light_cull.h, light_buffer.h): a few dozen objects
+// A test scene for the shadow-ray culls (bundle_cull.h, light_buffer.h): a few dozen objects
 // of every bounded kind, opaque and transparent, scattered above a floor.
 #pragma once
 

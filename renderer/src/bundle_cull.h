@@ -1,0 +1,47 @@
+// Bundles of rays that leave one point together, and the few items they may meet: the shadow
+// rays of an area light from one shading point, the camera rays of a pixel block. The items
+// are those whose boxes touch the pyramid that holds the bundle; each ray of it then tests
+// only these, instead of walking the BVH and testing every item it passes. On a scene of a
+// few objects (where packets do not pay, traversal.h) that walk and those misses were most
+// of a ray's time.
+//
+// The answer for each ray is exactly the full search's: the cull is conservative (every item
+// a ray can meet is kept), and what a ray finds does not depend on the order or on the
+// misses (the searches of intersect.cpp sort their crossings and break ties by primitive).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "ray.h"
+#include "tessera/vec3.h"
+#include "world_data.h"
+
+namespace tessera::detail {
+
+// Worlds of at most this many BVH items keep their items' boxes (WorldData::item_bounds),
+// for these culls and the light buffers: on larger ones the packets share the walk instead,
+// and the boxes would only cost memory.
+inline constexpr std::size_t kCullMaxItems = 64;
+static_assert(kCullMaxItems <= 64, "a light buffer's cell is a 64-bit mask of items");
+
+// Some of a world's items, by their indices into WorldData::items.
+struct ItemList {
+    std::uint32_t item[kCullMaxItems];
+    std::size_t count = 0;
+};
+
+// Into `out` (cleared first), the indices into w.items of the items that a shadow ray may
+// meet on its way from within `slack` of `point` toward a point of the area light's
+// rectangle, aimed from `point`. Returns false, `out` left empty, where there is nothing to
+// cull by: the world keeps no item boxes, or the point lies in the light's plane (no
+// pyramid). The caller then traces as usual.
+bool items_toward_light(const WorldData& w, const Vec3& point, double slack,
+                        const LightSource& light, ItemList& out);
+
+// The same for `count` rays from one origin (the camera rays of a block), which may meet an
+// item anywhere ahead: false where the world keeps no boxes, the origins differ, or the rays
+// spread too wide for one pyramid.
+bool items_along(const WorldData& w, const Ray* rays, int count, ItemList& out);
+
+}  // namespace tessera::detail

@@ -1,0 +1,175 @@
+// The bundle culls (bundle_cull.h): shadow rays toward an area light and camera rays from one
+// origin that test only the culled items get exactly the answer of the full search, and the
+// culls do drop items.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "bundle_cull.h"
+#include "cluttered_scene.h"
+#include "intersect.h"
+#include "tessera/world.h"
+
+namespace tessera::detail {
+namespace {
+
+// An area light as the world holds it: only its rectangle matters to the cull.
+LightSource rect_light(const Vec3& corner, const Vec3& edge_u, const Vec3& edge_v) {
+    LightSource light;
+    light.area = true;
+    light.position = corner;
+    light.edge_u = edge_u;
+    light.edge_v = edge_v;
+    return light;
+}
+
+TEST(BundleCull, LightCulledRaysFindExactlyWhatTheFullSearchFinds) {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(0, 1);
+    const World world(cluttered_scene(rng));
+    const WorldData& w = world.data();
+    ASSERT_FALSE(w.item_bounds.empty());
+    const LightSource light = rect_light({-3, 7, -3}, {6, 0, 0}, {0, 0.5, 6});
+    ItemList items;
+    std::size_t kept = 0, offered = 0, blocked = 0, tinted = 0, clear = 0;
+    for (int p = 0; p < 2000; ++p) {
+        // Points on the floor and among the objects; origins moved off them a little, as
+        // RayOrigins moves them, the rays aimed from the point itself, as Tracer::direct does.
+        const Vec3 point{8 * u(rng) - 4, p % 2 ? 0.0 : 5 * u(rng), 8 * u(rng) - 4};
+        const Vec3 origin = point + Vec3{1e-6 * u(rng), 1e-6, -1e-6 * u(rng)};
+        ASSERT_TRUE(items_toward_light(w, point, length(origin - point), light, items));
+        kept += items.count;
+        offered += w.items.size();
+        BlockerHint full_hint, culled_hint;
+        for (int k = 0; k < 64; ++k) {
+            const Vec3 target = light.position + u(rng) * light.edge_u + u(rng) * light.edge_v;
+            const Ray ray{origin, normalize(target - point)};
+            const double tmax = length(target - origin);
+            const Color full = transmittance(w, ray, tmax, full_hint);
+            const Color culled = transmittance(w, ray, tmax, culled_hint, items.item, items.count);
+            ASSERT_EQ(full, culled) << "point " << p << ", ray " << k;
+            if (full == Color{0, 0, 0}) {
+                ++blocked;
+            } else if (full == Color{1, 1, 1}) {
+                ++clear;
+            } else {
+                ++tinted;
+            }
+        }
+    }
+    // The comparison covered rays of all three kinds, and the cull dropped most items.
+    EXPECT_GT(blocked, 1000u);
+    EXPECT_GT(tinted, 1000u);
+    EXPECT_GT(clear, 1000u);
+    EXPECT_LT(kept * 2, offered);
+}
+
+TEST(BundleCull, LightRaysThatGrazeAnItemKeepIt) {
+    // A sphere that the pyramid's face from the point to the light's edge x = 1 just
+    // touches, and one just beyond it.
+    Scene s;
+    s.objects.push_back(Sphere{{1 + 0.5, 5, 0}, 0.5 + 1e-9});
+    s.objects.push_back(Sphere{{1 + 0.5 + 1e-3, 5, 0}, 0.5});
+    const World world(s);
+    const LightSource light = rect_light({-1, 10, -1}, {2, 0, 0}, {0, 0, 2});
+    ItemList items;
+    ASSERT_TRUE(items_toward_light(world.data(), {1, 0, 0}, 0, light, items));
+    ASSERT_EQ(items.count, 1u);
+    EXPECT_DOUBLE_EQ(world.data().spheres[world.data().items[items.item[0]].index()].center.x, 1.5);
+}
+
+TEST(BundleCull, LightNoCullWithoutAPyramidOrOnLargeWorlds) {
+    Scene s;
+    s.objects.push_back(Sphere{{0, 5, 0}, 1});
+    const World small(s);
+    const LightSource light = rect_light({-1, 10, -1}, {2, 0, 0}, {0, 0, 2});
+    ItemList items;
+    items.count = 3;
+    // A point in the light's own plane.
+    EXPECT_FALSE(items_toward_light(small.data(), {5, 10, 5}, 0, light, items));
+    EXPECT_EQ(items.count, 0u);
+    // More items than kCullMaxItems (blocks of four triangles): no boxes kept.
+    Mesh grid;
+    for (std::uint32_t i = 0; i <= 4 * kCullMaxItems; ++i) {
+        grid.positions.push_back({static_cast<double>(i), 5, 3});
+        grid.positions.push_back({i + 0.5, 5, 3});
+        grid.positions.push_back({static_cast<double>(i), 5.5, 3});
+        grid.triangles.push_back({3 * i, 3 * i + 1, 3 * i + 2});
+    }
+    s.objects.push_back(grid);
+    const World large(s);
+    EXPECT_TRUE(large.data().item_bounds.empty());
+    EXPECT_FALSE(items_toward_light(large.data(), {0, 0, 0}, 0, light, items));
+}
+
+TEST(BundleCull, CameraBlocksFindExactlyWhatTheFullSearchFinds) {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0, 1);
+    const World world(cluttered_scene(rng));
+    const WorldData& w = world.data();
+    std::size_t kept = 0, offered = 0, hits = 0, misses = 0;
+    // Blocks of 4 x 4 rays from eyes around and inside the clutter, over all directions.
+    for (int b = 0; b < 3000; ++b) {
+        const Vec3 eye{12 * u(rng) - 6, 6 * u(rng), 12 * u(rng) - 6};
+        const Vec3 at{8 * u(rng) - 4, 5 * u(rng), 8 * u(rng) - 4};
+        const Vec3 forward = normalize(at - eye);
+        const Vec3 right = normalize(cross(forward, {0, 1, 0}));
+        const Vec3 up = cross(right, forward);
+        const double spread = b % 2 ? 0.02 : 0.3;  // narrow and wide blocks
+        Ray rays[16];
+        for (int i = 0; i < 16; ++i) {
+            const double x = (i % 4 + u(rng)) / 4 - 0.5, y = (i / 4 + u(rng)) / 4 - 0.5;
+            rays[i] = {eye, normalize(forward + spread * (x * right + y * up))};
+        }
+        ItemList items;
+        ASSERT_TRUE(items_along(w, rays, 16, items));
+        kept += items.count;
+        offered += w.items.size();
+        Hit culled[16];
+        bool found[16];
+        closest_hits(w, rays, 16, culled, found);
+        for (int i = 0; i < 16; ++i) {
+            Hit full;
+            ASSERT_EQ(closest_hit(w, rays[i], full), found[i]) << "block " << b << ", ray " << i;
+            if (!found[i]) {
+                ++misses;
+                continue;
+            }
+            ++hits;
+            ASSERT_EQ(full.t, culled[i].t) << "block " << b << ", ray " << i;
+            ASSERT_EQ(full.prim.bits, culled[i].prim.bits);
+            ASSERT_EQ(full.b1, culled[i].b1);
+            ASSERT_EQ(full.b2, culled[i].b2);
+        }
+    }
+    EXPECT_GT(hits, 5000u);
+    EXPECT_GT(misses, 5000u);
+    EXPECT_LT(kept * 2, offered);
+}
+
+TEST(BundleCull, CameraBlocksOnlyFromOneOriginAndWithinAPyramid) {
+    Scene s;
+    s.objects.push_back(Sphere{{0, 0, 5}, 1});
+    const World world(s);
+    Ray rays[4] = {{{0, 0, 0}, {0, 0, 1}},
+                   {{0, 0, 0}, normalize(Vec3{0.1, 0, 1})},
+                   {{0, 0, 0}, normalize(Vec3{0, 0.1, 1})},
+                   {{0, 0, 0}, normalize(Vec3{0.1, 0.1, 1})}};
+    ItemList items;
+    ASSERT_TRUE(items_along(world.data(), rays, 4, items));
+    EXPECT_EQ(items.count, 1u);
+    // Turned away from the sphere: nothing to test.
+    for (Ray& r : rays)
+        r.dir = -r.dir;
+    ASSERT_TRUE(items_along(world.data(), rays, 4, items));
+    EXPECT_EQ(items.count, 0u);
+    // Rays in opposite directions make no pyramid; nor do rays from two origins.
+    rays[0].dir = -rays[0].dir;
+    EXPECT_FALSE(items_along(world.data(), rays, 4, items));
+    rays[0] = rays[1];
+    rays[0].origin.x = 1e-12;
+    EXPECT_FALSE(items_along(world.data(), rays, 4, items));
+}
+
+}  // namespace
+}  // namespace tessera::detail
