@@ -8,10 +8,14 @@
 
 namespace tessera::detail {
 
-// Whether floor(v) is odd. Beyond 2^53 every double is an even integer.
+// Whether floor(v) is odd. Beyond 2^53 every double is an even integer. (Floor by hand:
+// without SSE4.1, the baseline this is built for, std::floor is a library call, and this
+// runs for every shading point and every transparent crossing of a checkered surface.)
 inline bool floor_is_odd(double v) {
-    const double f = std::floor(v);
-    return std::fabs(f) < 9007199254740992.0 && (static_cast<std::int64_t>(f) & 1) != 0;
+    if (!(std::fabs(v) < 9007199254740992.0)) return false;  // NaN too
+    auto i = static_cast<std::int64_t>(v);                   // toward zero: exact
+    if (static_cast<double>(i) > v) --i;                     // a negative fraction
+    return (i & 1) != 0;
 }
 
 // Checker of cubes of side `size`: the material's colour where floor(x/s) + floor(y/s) +

@@ -2,13 +2,54 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <random>
 
+#include "pattern.h"
 #include "shading.h"
 #include "tessera/world.h"
 
 namespace tessera::detail {
 namespace {
+
+TEST(Shading, CheckerParityIsTheFloorsParity) {
+    // The hand-made floor of floor_is_odd() against the library's, at the edges and at random.
+    const auto by_library = [](double v) {
+        const double f = std::floor(v);
+        return std::fabs(f) < 0x1p53 && (static_cast<std::int64_t>(f) & 1) != 0;
+    };
+    std::vector<double> values = {0.0,
+                                  -0.0,
+                                  0.5,
+                                  -0.5,
+                                  1,
+                                  -1,
+                                  1.5,
+                                  -1.5,
+                                  2,
+                                  -2,
+                                  -1e-300,
+                                  1e-300,
+                                  0x1p52 + 1,
+                                  -0x1p52 - 1,
+                                  0x1p53 - 1,
+                                  -(0x1p53 - 1),
+                                  0x1p53,
+                                  -0x1p53,
+                                  0x1p60,
+                                  4.999999999999999,
+                                  -4.999999999999999,
+                                  std::numeric_limits<double>::infinity(),
+                                  -std::numeric_limits<double>::infinity(),
+                                  std::numeric_limits<double>::quiet_NaN()};
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(-1e6, 1e6);
+    for (int i = 0; i < 10000; ++i)
+        values.push_back(u(rng) / (1 + i % 7));
+    for (double v : values)
+        EXPECT_EQ(floor_is_odd(v), by_library(v)) << v;
+}
 
 constexpr double kTol = 1e-12;
 
