@@ -14,6 +14,7 @@ add_executable(renderer_tests
     renderer/bundle_cull_test.cpp
     renderer/bvh_test.cpp
     renderer/camera_test.cpp
+    renderer/cluttered_scene.cpp
     renderer/adaptive_sampling_test.cpp
     renderer/determinism_test.cpp
     renderer/glass_sphere_refraction_test.cpp

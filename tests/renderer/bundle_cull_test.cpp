@@ -31,15 +31,15 @@ TEST(BundleCull, LightCulledRaysFindExactlyWhatTheFullSearchFinds) {
     ASSERT_FALSE(w.item_bounds.empty());
     const LightSource light = rect_light({-3, 7, -3}, {6, 0, 0}, {0, 0.5, 6});
     ItemList items;
-    std::size_t kept = 0, offered = 0, blocked = 0, tinted = 0, clear = 0;
+    CullTally tally;
     for (int p = 0; p < 2000; ++p) {
         // Points on the floor and among the objects; origins moved off them a little, as
         // RayOrigins moves them, the rays aimed from the point itself, as Tracer::direct does.
         const Vec3 point{8 * u(rng) - 4, p % 2 ? 0.0 : 5 * u(rng), 8 * u(rng) - 4};
         const Vec3 origin = point + Vec3{1e-6 * u(rng), 1e-6, -1e-6 * u(rng)};
         ASSERT_TRUE(items_toward_light(w, point, length(origin - point), light, items));
-        kept += items.count;
-        offered += w.items.size();
+        tally.kept += items.count;
+        tally.offered += w.items.size();
         BlockerHint full_hint, culled_hint;
         for (int k = 0; k < 64; ++k) {
             const Vec3 target = light.position + u(rng) * light.edge_u + u(rng) * light.edge_v;
@@ -48,20 +48,10 @@ TEST(BundleCull, LightCulledRaysFindExactlyWhatTheFullSearchFinds) {
             const Color full = transmittance(w, ray, tmax, full_hint);
             const Color culled = transmittance(w, ray, tmax, culled_hint, items.item, items.count);
             ASSERT_EQ(full, culled) << "point " << p << ", ray " << k;
-            if (full == Color{0, 0, 0}) {
-                ++blocked;
-            } else if (full == Color{1, 1, 1}) {
-                ++clear;
-            } else {
-                ++tinted;
-            }
+            tally.add(full);
         }
     }
-    // The comparison covered rays of all three kinds, and the cull dropped most items.
-    EXPECT_GT(blocked, 1000u);
-    EXPECT_GT(tinted, 1000u);
-    EXPECT_GT(clear, 1000u);
-    EXPECT_LT(kept * 2, offered);
+    tally.expect_covered(1000);
 }
 
 TEST(BundleCull, LightRaysThatGrazeAnItemKeepIt) {

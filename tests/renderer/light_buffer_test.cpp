@@ -25,7 +25,7 @@ TEST(LightBuffer, CellsFindExactlyWhatTheFullSearchFinds) {
     const World world(cluttered_scene(rng));
     const WorldData& w = world.data();
     ASSERT_FALSE(w.item_bounds.empty());
-    std::size_t kept = 0, offered = 0, blocked = 0, tinted = 0, clear = 0;
+    CullTally tally;
     // Lights above the objects, among them, and inside one's box (near: in every cell).
     const Vec3 sphere = w.spheres[0].center;
     for (const Vec3& light_at :
@@ -39,8 +39,8 @@ TEST(LightBuffer, CellsFindExactlyWhatTheFullSearchFinds) {
             std::uint64_t mask;
             ASSERT_TRUE(buffer.candidates(point, length(origin - point), mask));
             const std::vector<std::uint32_t> items = items_of(mask);
-            kept += items.size();
-            offered += w.items.size();
+            tally.kept += items.size();
+            tally.offered += w.items.size();
             const Ray ray{origin, normalize(light_at - point)};
             const double tmax = length(light_at - origin);
             BlockerHint full_hint, cell_hint;
@@ -48,15 +48,10 @@ TEST(LightBuffer, CellsFindExactlyWhatTheFullSearchFinds) {
             ASSERT_EQ(full, transmittance(w, ray, tmax, cell_hint, items.data(), items.size()))
                 << "light " << light_at.x << " " << light_at.y << " " << light_at.z << ", point "
                 << p;
-            blocked += full == Color{0, 0, 0};
-            clear += full == Color{1, 1, 1};
-            tinted += full != Color{0, 0, 0} && full != Color{1, 1, 1};
+            tally.add(full);
         }
     }
-    EXPECT_GT(blocked, 500u);
-    EXPECT_GT(tinted, 500u);
-    EXPECT_GT(clear, 500u);
-    EXPECT_LT(kept * 2, offered);
+    tally.expect_covered(500);
 }
 
 TEST(LightBuffer, RaysPastAnEdgeOfACellKeepTheItem) {
