@@ -10,6 +10,7 @@
 // (TransmittanceSearch sorts its crossings).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -20,8 +21,12 @@ namespace tessera::detail {
 
 class LightBuffer {
   public:
-    // Cells per side of each of the cube's six faces.
+    // Cells per side of each of the cube's six faces: 6 x 32 x 32 masks, 48 KiB a light.
     static constexpr int kSide = 32;
+    // Most point lights of one world with a buffer: lights are bounded only by the size of
+    // the scene, and a million of them must not take 48 GB; the lights past these walk the
+    // BVH as before.
+    static constexpr std::size_t kMaxLights = 64;
 
     LightBuffer() = default;  // answers nothing
     // The buffer of a light at `light` over items with the boxes `item_bounds` (at most 64:

@@ -46,9 +46,12 @@ class WorldBuilder {
             std::visit([this](const auto& o) { add(o); }, scene_.objects[i]);
         }
         build_bvh();
+        std::size_t buffered = 0;
         for (const LightSource& light : d_->lights) {
-            d_->light_buffers.push_back(light.area ? LightBuffer()
-                                                   : LightBuffer(light.position, d_->item_bounds));
+            const bool buffer = !light.area && buffered < LightBuffer::kMaxLights;
+            buffered += buffer;
+            d_->light_buffers.push_back(buffer ? LightBuffer(light.position, d_->item_bounds)
+                                               : LightBuffer());
         }
         d_->info.triangles_dropped = dropped_;
         return std::move(d_);

@@ -91,6 +91,15 @@ TEST(LightBuffer, AnswersNothingWhereItCannot) {
     Scene with_rect = s;
     with_rect.lights.push_back(RectLight{{-1, 10, -1}, {2, 0, 0}, {0, 0, 2}});
     EXPECT_FALSE(World(with_rect).data().light_buffers[0].candidates({0, 0, 0}, 0, mask));
+    // Nor do point lights past the first kMaxLights.
+    Scene many = s;
+    for (std::size_t i = 0; i <= LightBuffer::kMaxLights; ++i)
+        many.lights.push_back(PointLight{{static_cast<double>(i), 10, 0}});
+    const World crowded(many);
+    EXPECT_TRUE(
+        crowded.data().light_buffers[LightBuffer::kMaxLights - 1].candidates({0, 0, 0}, 0, mask));
+    EXPECT_FALSE(
+        crowded.data().light_buffers[LightBuffer::kMaxLights].candidates({0, 0, 0}, 0, mask));
 }
 
 }  // namespace
