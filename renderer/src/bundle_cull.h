@@ -25,6 +25,11 @@ namespace tessera::detail {
 inline constexpr std::size_t kCullMaxItems = 64;
 static_assert(kCullMaxItems <= 64, "a light buffer's cell is a 64-bit mask of items");
 
+// Fewest rays of a bundle for which culling the items first pays: the cull costs a box test
+// per item, about what one ray's walk through a small BVH costs (measured with an area
+// light: 4 shadow rays a point even, 16 1.4x faster, 64 1.6x).
+inline constexpr int kCullMinRays = 4;
+
 // Some of a world's items, by their indices into WorldData::items.
 struct ItemList {
     std::uint32_t item[kCullMaxItems];

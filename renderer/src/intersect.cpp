@@ -295,10 +295,6 @@ void packet_or_alone(const WorldData& w, const Ray* rays, int count, Make&& make
         alone(i);
 }
 
-// Fewest rays of a bundle for which culling the items first pays (bundle_cull.h): it costs a
-// box test per item, about what one ray's walk through a small BVH costs.
-constexpr int kBundleMinRays = 4;
-
 }  // namespace
 
 bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
@@ -315,7 +311,7 @@ void closest_hits(const WorldData& w, const Ray* rays, int count, Hit* hits, boo
     // Rays from one origin on a small world (a block's camera rays): the items of their
     // pyramid only.
     ItemList items;
-    if (count >= kBundleMinRays && items_along(w, rays, count, items)) {
+    if (count >= kCullMinRays && items_along(w, rays, count, items)) {
         for (int i = 0; i < count; ++i) {
             ClosestSearch search(w, rays[i]);
             for (std::size_t k = 0; k < items.count; ++k)

@@ -15,11 +15,6 @@
 namespace tessera::detail {
 namespace {
 
-// Fewest shadow rays from one point to one light for which culling the items first pays
-// (bundle_cull.h): it costs a box test per item, about what a ray's walk through a small BVH
-// costs.
-constexpr int kCullMinRays = 4;
-
 // Branch labels for the keys of child rays and light sample patterns.
 enum : std::uint64_t { kReflected = 1, kRefracted = 2, kLightBase = 16 };
 
