@@ -128,7 +128,9 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
     // faces is hidden by the neighbouring triangles near the terminator (terminator.h). The
     // shading itself stays at s.point; elsewhere `from` is s.
     const RayOrigins from(shadow_surface(world_, s, view));
-    const double slack = from.spread(s.point);  // of the origins from the point aimed from
+    // How far the rays' origins lie from the point they are aimed from: what the culls of a
+    // small world allow for (two square roots a point, wasted on a world without them).
+    const double slack = world_.item_bounds.empty() ? 0 : from.spread(s.point);
     for (std::size_t li = 0; li < world_.lights.size(); ++li) {
         const LightSource& light = world_.lights[li];
         if (light.area) {

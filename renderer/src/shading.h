@@ -60,12 +60,12 @@ class Tracer {
     // Sum over light samples of S * E * (diffuse * C * N.L + specular * (R.V)^shininess).
     Color direct(const Surface& surface, const Vec3& normal, const Vec3& view,
                  const Material& material, const Color& color, const SampleKey& key);
-    // Transmittances of `count` shadow rays toward one light, as packets where they can share
-    // the traversal.
     // Into culled_, the items that the `count` shadow rays toward light `li` from within
     // `slack` of `point` may meet; false where there is no such list to make (bundle_cull.h,
     // light_buffer.h), and the rays walk the BVH.
     bool candidate_items(std::size_t li, const Vec3& point, double slack, int count);
+    // Transmittances of `count` shadow rays toward one light, as packets where they can share
+    // the traversal.
     void shadow_factors(const Ray* rays, const double* tmax, int count, BlockerHint& hint,
                         Color* out);
     // An adaptive area light's probes from `s` (surface normal `n`; the rays start from

@@ -220,8 +220,8 @@ class WorldBuilder {
         for (std::size_t i = 0; i < kinds_.size(); ++i)
             grouped[i] = kinds_[i].kind() == PrimKind::triangle;
         const Bvh bvh2 = Bvh::build(boxes_, grouped);
-        // A small world keeps its items' boxes for the light cull (there are at most as
-        // many items as primitives).
+        // A small world keeps its items' boxes for the bundle culls and the light buffers
+        // (there are at most as many items as primitives).
         const bool keep_bounds = kinds_.size() <= kCullMaxItems;
         if (!keep_bounds) boxes_ = {};
         std::vector<SphereShape> spheres;
