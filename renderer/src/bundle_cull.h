@@ -36,6 +36,13 @@ struct ItemList {
     std::size_t count = 0;
 };
 
+// The items of a mask (bit i for item i, as a light buffer's cell holds them), in order.
+inline void items_of(std::uint64_t mask, ItemList& out) {
+    out.count = 0;
+    for (; mask != 0; mask &= mask - 1)
+        out.item[out.count++] = static_cast<std::uint32_t>(__builtin_ctzll(mask));
+}
+
 // Into `out` (cleared first), the indices into w.items of the items that a shadow ray may
 // meet on its way from within `slack` of `point` toward a point of the area light's
 // rectangle, aimed from `point`. Returns false, `out` left empty, where there is nothing to

@@ -206,9 +206,7 @@ bool Tracer::candidate_items(std::size_t li, const Vec3& point, double slack, in
     // A point light: the items of the point's cell of its light buffer.
     std::uint64_t mask;
     if (count == 0 || !world_.light_buffers[li].candidates(point, slack, mask)) return false;
-    culled_.count = 0;
-    for (; mask != 0; mask &= mask - 1)
-        culled_.item[culled_.count++] = static_cast<std::uint32_t>(__builtin_ctzll(mask));
+    items_of(mask, culled_);
     return true;
 }
 

@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "bundle_cull.h"
 #include "cluttered_scene.h"
 #include "intersect.h"
 #include "light_buffer.h"
@@ -11,13 +12,6 @@
 
 namespace tessera::detail {
 namespace {
-
-std::vector<std::uint32_t> items_of(std::uint64_t mask) {
-    std::vector<std::uint32_t> items;
-    for (; mask != 0; mask &= mask - 1)
-        items.push_back(static_cast<std::uint32_t>(__builtin_ctzll(mask)));
-    return items;
-}
 
 TEST(LightBuffer, CellsFindExactlyWhatTheFullSearchFinds) {
     std::mt19937_64 rng(11);
@@ -38,14 +32,15 @@ TEST(LightBuffer, CellsFindExactlyWhatTheFullSearchFinds) {
             const Vec3 origin = point + Vec3{1e-9 * u(rng), 1e-9, -1e-9 * u(rng)};
             std::uint64_t mask;
             ASSERT_TRUE(buffer.candidates(point, length(origin - point), mask));
-            const std::vector<std::uint32_t> items = items_of(mask);
-            tally.kept += items.size();
+            ItemList items;
+            items_of(mask, items);
+            tally.kept += items.count;
             tally.offered += w.items.size();
             const Ray ray{origin, normalize(light_at - point)};
             const double tmax = length(light_at - origin);
             BlockerHint full_hint, cell_hint;
             const Color full = transmittance(w, ray, tmax, full_hint);
-            ASSERT_EQ(full, transmittance(w, ray, tmax, cell_hint, items.data(), items.size()))
+            ASSERT_EQ(full, transmittance(w, ray, tmax, cell_hint, items.item, items.count))
                 << "light " << light_at.x << " " << light_at.y << " " << light_at.z << ", point "
                 << p;
             tally.add(full);
