@@ -63,15 +63,23 @@ class Bvh4 {
 // ray it stands for: the origin is rounded down or up per axis, whichever makes the near
 // distance smaller and the far one larger, and the interval is widened by the rounding of the
 // test itself (Ize, "Robust BVH Ray Traversal", JCGT 2013). So no box the double ray enters is
-// ever missed.
+// ever missed. The widening is folded into the reciprocals, one for the near planes made a
+// little smaller and one for the far planes a little larger, so that the test spends no
+// multiplication on it after its slabs (each node's test is one step of a chain of dependent
+// steps down the tree, and its length is what a ray waits on).
 struct BoxRay {
-    __m128 near_origin[3], far_origin[3], inv_dir[3];
+    __m128 near_origin[3], far_origin[3], inv_near[3], inv_far[3];
     int near_is_lo[3];
+
+    // The factors of the folded widening: Ize's 1 -/+ 2 gamma(3) for the rounding of the
+    // subtraction, the product and the reciprocal, with three roundings more (of the folded
+    // product, and of these factors' own products with the reciprocal) to spare.
+    static constexpr float kShrink = 1 - 2 * gamma_f(6), kGrow = 1 + 2 * gamma_f(6);
 
     BoxRay() = default;
     explicit BoxRay(const Ray& r) {
         // One single-precision division for all three reciprocals: two roundings (of the
-        // direction, then of its reciprocal), covered with the others by the widening below.
+        // direction, then of its reciprocal), covered with the others by the widening.
         alignas(16) float inv_d[4];
         _mm_store_ps(inv_d,
                      _mm_div_ps(_mm_set1_ps(1.0f), _mm_set_ps(1.0f, static_cast<float>(r.dir.z),
@@ -83,27 +91,27 @@ struct BoxRay {
             near_is_lo[a] = !(inv < 0);
             near_origin[a] = _mm_set1_ps(near_is_lo[a] ? up : down);
             far_origin[a] = _mm_set1_ps(near_is_lo[a] ? down : up);
-            inv_dir[a] = _mm_set1_ps(inv);
+            inv_near[a] = _mm_set1_ps(inv * kShrink);
+            inv_far[a] = _mm_set1_ps(inv * kGrow);
         }
     }
 };
 
 // Entry distances of the ray into the node's four boxes (in `tnear`), and the mask of those
 // it enters before `tmax`. NaN (0 * inf, an origin on a slab of a ray along it) is ignored.
+// (A near distance below 0 or a far one below 0 ends as 0 or as a miss, so the widening may
+// move negative distances either way.)
 inline int hit_children(const Bvh4Node& n, const BoxRay& r, __m128 tmax, __m128& tnear) {
     __m128 t0 = _mm_setzero_ps(), t1 = tmax;
     for (int a = 0; a < 3; ++a) {
         const __m128 near_bound = _mm_load_ps(r.near_is_lo[a] ? n.lo[a] : n.hi[a]);
         const __m128 far_bound = _mm_load_ps(r.near_is_lo[a] ? n.hi[a] : n.lo[a]);
-        const __m128 tn = _mm_mul_ps(_mm_sub_ps(near_bound, r.near_origin[a]), r.inv_dir[a]);
-        const __m128 tf = _mm_mul_ps(_mm_sub_ps(far_bound, r.far_origin[a]), r.inv_dir[a]);
+        const __m128 tn = _mm_mul_ps(_mm_sub_ps(near_bound, r.near_origin[a]), r.inv_near[a]);
+        const __m128 tf = _mm_mul_ps(_mm_sub_ps(far_bound, r.far_origin[a]), r.inv_far[a]);
         // maxps / minps return the second operand when the first is NaN.
         t0 = _mm_max_ps(tn, t0);
         t1 = _mm_min_ps(tf, t1);
     }
-    // Widen by the rounding of the subtraction, the product and the reciprocal.
-    t0 = _mm_mul_ps(t0, _mm_set1_ps(1 - 2 * gamma_f(3)));
-    t1 = _mm_mul_ps(t1, _mm_set1_ps(1 + 2 * gamma_f(3)));
     tnear = t0;
     return _mm_movemask_ps(_mm_cmple_ps(t0, t1));
 }

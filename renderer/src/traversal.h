@@ -196,7 +196,10 @@ void traverse_any(const Bvh4& bvh, const Ray& ray, double tmax, Visit&& visit) {
 // least the smallest product over the near-side interval and its exit at most the largest
 // over the far side: a box no ray can enter is rejected by one test for all of them.
 struct PacketFrustum {
-    __m128 near_origin[3], far_origin[3], inv_lo[3], inv_hi[3];
+    // The reciprocals' ranges, for the near planes and for the far ones (BoxRay's folded
+    // widening).
+    __m128 near_origin[3], far_origin[3], near_inv_lo[3], near_inv_hi[3], far_inv_lo[3],
+        far_inv_hi[3];
     int near_is_lo[3];
 };
 
@@ -207,12 +210,16 @@ inline bool make_frustum(const BoxRay* rays, int count, PacketFrustum& f) {
         const int sign = rays[0].near_is_lo[a];
         float near_o = _mm_cvtss_f32(rays[0].near_origin[a]);
         float far_o = _mm_cvtss_f32(rays[0].far_origin[a]);
-        float lo = _mm_cvtss_f32(rays[0].inv_dir[a]), hi = lo;
+        float near_lo = _mm_cvtss_f32(rays[0].inv_near[a]), near_hi = near_lo;
+        float far_lo = _mm_cvtss_f32(rays[0].inv_far[a]), far_hi = far_lo;
         for (int i = 0; i < count; ++i) {
-            const float inv = _mm_cvtss_f32(rays[i].inv_dir[a]);
-            if (rays[i].near_is_lo[a] != sign || !std::isfinite(inv)) return false;
-            lo = std::min(lo, inv);
-            hi = std::max(hi, inv);
+            const float inv_near = _mm_cvtss_f32(rays[i].inv_near[a]);
+            const float inv_far = _mm_cvtss_f32(rays[i].inv_far[a]);
+            if (rays[i].near_is_lo[a] != sign || !std::isfinite(inv_far)) return false;
+            near_lo = std::min(near_lo, inv_near);
+            near_hi = std::max(near_hi, inv_near);
+            far_lo = std::min(far_lo, inv_far);
+            far_hi = std::max(far_hi, inv_far);
             // The near plane is closest seen from the origin farthest along the direction.
             const float n = _mm_cvtss_f32(rays[i].near_origin[a]);
             const float fo = _mm_cvtss_f32(rays[i].far_origin[a]);
@@ -222,14 +229,16 @@ inline bool make_frustum(const BoxRay* rays, int count, PacketFrustum& f) {
         f.near_is_lo[a] = sign;
         f.near_origin[a] = _mm_set1_ps(near_o);
         f.far_origin[a] = _mm_set1_ps(far_o);
-        f.inv_lo[a] = _mm_set1_ps(lo);
-        f.inv_hi[a] = _mm_set1_ps(hi);
+        f.near_inv_lo[a] = _mm_set1_ps(near_lo);
+        f.near_inv_hi[a] = _mm_set1_ps(near_hi);
+        f.far_inv_lo[a] = _mm_set1_ps(far_lo);
+        f.far_inv_hi[a] = _mm_set1_ps(far_hi);
     }
     return true;
 }
 
 // The boxes of `n` some ray of the packet may enter before `tmax`, and a lower bound of their
-// entry distances; widened by the same rounding as the single-ray test.
+// entry distances; widened as the single-ray test is.
 inline int packet_hits_children(const Bvh4Node& n, const PacketFrustum& f, __m128 tmax,
                                 __m128& tnear) {
     __m128 t0 = _mm_setzero_ps(), t1 = tmax;
@@ -239,13 +248,13 @@ inline int packet_hits_children(const Bvh4Node& n, const PacketFrustum& f, __m12
         const __m128 dn = _mm_sub_ps(near_bound, f.near_origin[a]);
         const __m128 df = _mm_sub_ps(far_bound, f.far_origin[a]);
         // x * inv over inv in [lo, hi] is smallest and largest at the ends of the interval.
-        const __m128 tn = _mm_min_ps(_mm_mul_ps(dn, f.inv_lo[a]), _mm_mul_ps(dn, f.inv_hi[a]));
-        const __m128 tf = _mm_max_ps(_mm_mul_ps(df, f.inv_lo[a]), _mm_mul_ps(df, f.inv_hi[a]));
+        const __m128 tn =
+            _mm_min_ps(_mm_mul_ps(dn, f.near_inv_lo[a]), _mm_mul_ps(dn, f.near_inv_hi[a]));
+        const __m128 tf =
+            _mm_max_ps(_mm_mul_ps(df, f.far_inv_lo[a]), _mm_mul_ps(df, f.far_inv_hi[a]));
         t0 = _mm_max_ps(tn, t0);
         t1 = _mm_min_ps(tf, t1);
     }
-    t0 = _mm_mul_ps(t0, _mm_set1_ps(1 - 2 * gamma_f(3)));
-    t1 = _mm_mul_ps(t1, _mm_set1_ps(1 + 2 * gamma_f(3)));
     tnear = t0;
     return _mm_movemask_ps(_mm_cmple_ps(t0, t1));
 }
