@@ -274,18 +274,19 @@ class TransmittanceSearch {
     std::vector<Crossing> spilled_;
 };
 
-// `count` rays, each with its own Search (make(slot, i) builds ray i's in `slot`), as one
-// packet where packets pay on this BVH and the rays are coherent enough for one, each search
-// then handed to answer(i, search); otherwise each ray alone, alone(i).
-template <class Search, class Make, class Answer, class Alone>
-void packet_or_alone(const WorldData& w, const Ray* rays, int count, Make&& make, Answer&& answer,
+// `count` rays, each with its own Search (make(slot, i) builds ray i's in `slot`), walked as
+// one packet by walk(searches) where packets pay on this BVH, each search then handed to
+// answer(i, search); otherwise, or where walk() finds the rays not coherent enough for its
+// packet (it returns false, having walked nothing), each ray alone, alone(i).
+template <class Search, class Make, class Walk, class Answer, class Alone>
+void packet_or_alone(const WorldData& w, int count, Make&& make, Walk&& walk, Answer&& answer,
                      Alone&& alone) {
     if (packets_pay(w.bvh)) {
         std::optional<Search> searches[kPacketSize];
         Search* search[kPacketSize];
         for (int i = 0; i < count; ++i)
             search[i] = &make(searches[i], i);
-        if (traverse_packet(w.bvh, rays, search, count)) {
+        if (walk(search)) {
             for (int i = 0; i < count; ++i)
                 answer(i, *search[i]);
             return;
@@ -322,10 +323,11 @@ void closest_hits(const WorldData& w, const Ray* rays, int count, Hit* hits, boo
         return;
     }
     packet_or_alone<ClosestSearch>(
-        w, rays, count,
+        w, count,
         [&](std::optional<ClosestSearch>& slot, int i) -> ClosestSearch& {
             return slot.emplace(w, rays[i]);
         },
+        [&](ClosestSearch* const* search) { return traverse_packet(w.bvh, rays, search, count); },
         [&](int i, const ClosestSearch& search) {
             hits[i] = search.hit;
             found[i] = search.found;
@@ -345,9 +347,13 @@ bool occluded(const WorldData& w, const Ray& ray, double tmax) {
 
 void occluded(const WorldData& w, const Ray* rays, const double* tmax, int count, bool* out) {
     packet_or_alone<OcclusionSearch>(
-        w, rays, count,
+        w, count,
         [&](std::optional<OcclusionSearch>& slot, int i) -> OcclusionSearch& {
             return slot.emplace(w, rays[i], tmax[i]);
+        },
+        [&](OcclusionSearch* const* search) {
+            traverse_packet_any(w.bvh, rays, tmax, search, count);
+            return true;
         },
         [&](int i, const OcclusionSearch& search) { out[i] = search.occluded; },
         [&](int i) { out[i] = occluded(w, rays[i], tmax[i]); });
@@ -450,9 +456,13 @@ Color transmittance(const WorldData& w, const Ray& ray, double tmax, BlockerHint
 void transmittance(const WorldData& w, const Ray* rays, const double* tmax, int count,
                    BlockerHint& hint, Color* out) {
     packet_or_alone<TransmittanceSearch>(
-        w, rays, count,
+        w, count,
         [&](std::optional<TransmittanceSearch>& slot, int i) -> TransmittanceSearch& {
             return slot.emplace(w, rays[i], tmax[i], hint);
+        },
+        [&](TransmittanceSearch* const* search) {
+            traverse_packet_any(w.bvh, rays, tmax, search, count);
+            return true;
         },
         [&](int i, TransmittanceSearch& search) { out[i] = search.factor(); },
         [&](int i) { out[i] = transmittance(w, rays[i], tmax[i], hint); });

@@ -6,6 +6,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -186,6 +187,90 @@ void traverse_any(const Bvh4& bvh, const Ray& ray, double tmax, Visit&& visit) {
         }
         if (top == 0) return;
         current = stack[--top];
+    }
+}
+
+// For a packet's walk: bit 16 c of the result for each child c in a node's hit mask `h`, so
+// that a ray's hit mask, spread and shifted by the ray's index, puts each child's rays in 16
+// bits of their own.
+inline std::uint64_t spread_children(int h) {
+    static constexpr auto table = [] {
+        std::array<std::uint64_t, 16> t{};
+        for (int m = 0; m < 16; ++m) {
+            for (int c = 0; c < 4; ++c) {
+                if ((m >> c) & 1) t[m] |= std::uint64_t{1} << (16 * c);
+            }
+        }
+        return t;
+    }();
+    return table[h];
+}
+
+// Walks the BVH for a packet of searches that may stop at any hit (occlusion or
+// transmittance; their limits `tmax` never change), each ray by its own box tests: a stack
+// entry carries the mask of the rays that entered it, so each ray visits exactly the nodes
+// and leaves traverse_any() would show it. What the rays share is the walk: a node is fetched
+// once for all of them, and their box tests of it, independent of each other, overlap in
+// the processor, where a ray alone waits on each test before it knows which node comes next.
+// No frustum is needed, so the rays may come from anywhere (the shadow rays of a block's
+// points toward a point light, whose frustum's interval bounds are loose; measured: 16 such
+// rays visited 5 times the nodes of one ray walking alone). Search has done() and
+// visit_leaf(first, count).
+template <class Search>
+void traverse_packet_any(const Bvh4& bvh, const Ray* rays, const double* tmax,
+                         Search* const* search, int count) {
+    static_assert(kPacketSize <= 16, "a child's rays are 16 bits of a 64-bit word");
+    if (bvh.empty()) return;
+    BoxRay box_rays[kPacketSize];
+    __m128 limit[kPacketSize];
+    unsigned done = 0;
+    for (int i = 0; i < count; ++i) {
+        box_rays[i] = BoxRay(rays[i]);
+        limit[i] = _mm_set1_ps(float_up(tmax[i]));
+        if (search[i]->done()) done |= 1u << i;
+    }
+    const unsigned all = (1u << count) - 1;
+    struct Entry {
+        std::uint32_t node;
+        unsigned rays;
+    };
+    // Each node puts at most four inner children on the stack and takes one off.
+    Entry stack[Bvh4::kStackSize + 4];
+    int top = 0;
+    Entry current{0, all & ~done};
+    if (current.rays == 0) return;
+    const Bvh4Node* nodes = bvh.nodes().data();
+    for (;;) {
+        const Bvh4Node& node = nodes[current.node];
+        std::uint64_t child_rays = 0;
+        for (unsigned m = current.rays; m != 0; m &= m - 1) {
+            const int i = __builtin_ctz(m);
+            __m128 tnear4;
+            child_rays |= spread_children(hit_children(node, box_rays[i], limit[i], tnear4)) << i;
+        }
+        for (int c = 0; c < 4; ++c) {
+            const auto entered = static_cast<unsigned>(child_rays >> (16 * c)) & 0xffffu;
+            if (entered == 0) continue;
+            const std::uint32_t child = node.child[c];
+            if (!Bvh4Node::is_leaf(child)) {
+                prefetch(nodes[child]);
+                stack[top++] = {child, entered};
+                continue;
+            }
+            if (child == Bvh4Node::kEmpty) continue;
+            for (unsigned m = entered & ~done; m != 0; m &= m - 1) {
+                const int i = __builtin_ctz(m);
+                search[i]->visit_leaf(Bvh4Node::leaf_first(child), Bvh4Node::leaf_count(child));
+                if (search[i]->done()) done |= 1u << i;
+            }
+            if (done == all) return;
+        }
+        // The next waiting entry with a ray still searching.
+        do {
+            if (top == 0) return;
+            current = stack[--top];
+            current.rays &= ~done;
+        } while (current.rays == 0);
     }
 }
 

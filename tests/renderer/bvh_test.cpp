@@ -11,6 +11,7 @@
 #include "bvh4.h"
 #include "intersect.h"
 #include "tessera/world.h"
+#include "traversal.h"
 
 namespace tessera::detail {
 namespace {
@@ -258,6 +259,65 @@ TEST(Bvh, ClosestHitEqualsBruteForce) {
         }
     }
     EXPECT_GT(hits, 100);  // the test means something only if many rays hit
+}
+
+TEST(Bvh, PacketWalkShowsEachRayTheLeavesOfItsOwnWalk) {
+    // traverse_packet_any() against traverse_any() ray by ray: each ray must be offered the
+    // very same leaves in the very same order, also when it stops early (after `stop` of
+    // them) while the others go on. Packets: the shadow rays of neighbouring points toward
+    // one light, rays from one point, and rays from anywhere to anywhere.
+    std::mt19937_64 rng(77);
+    Scene s;
+    s.objects.push_back(soup(3000, rng));
+    const World world(s);
+    const Bvh4& bvh = world.data().bvh;
+    ASSERT_GE(bvh.nodes().size(), kPacketMinNodes);
+    struct Recorder {
+        std::size_t stop;
+        std::vector<std::uint32_t> leaves;
+        bool done() const { return leaves.size() >= stop; }
+        void visit_leaf(std::uint32_t first, std::uint32_t count) {
+            leaves.push_back(first << 4 | count);
+        }
+    };
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::uniform_int_distribution<std::size_t> stop_after(0, 6);
+    std::size_t visits = 0, stopped = 0;
+    for (int packet = 0; packet < 300; ++packet) {
+        const int count = 1 + packet % kPacketSize;
+        const Vec3 light{u(rng) * 15, 15, u(rng) * 15};
+        const Vec3 spot{u(rng) * 8, u(rng) * 8, u(rng) * 8};
+        Ray rays[kPacketSize];
+        double tmax[kPacketSize];
+        Recorder recorders[kPacketSize];
+        Recorder* search[kPacketSize];
+        for (int i = 0; i < count; ++i) {
+            Vec3 from = spot + Vec3{u(rng), u(rng), u(rng)} * 0.2, to = light;
+            if (packet % 3 == 1) from = spot;
+            if (packet % 3 == 2) to = Vec3{u(rng), u(rng), u(rng)} * 12;
+            rays[i] = {from, normalize(to - from)};
+            tmax[i] = i % 4 == 0 ? kInf : length(to - from);
+            // Most rays see every leaf on their way; some stop early, one at the outset.
+            recorders[i].stop = i % 3 == 0 ? stop_after(rng) : std::size_t{1} << 30;
+            search[i] = &recorders[i];
+        }
+        traverse_packet_any(bvh, rays, tmax, search, count);
+        for (int i = 0; i < count; ++i) {
+            std::vector<std::uint32_t> alone;
+            if (recorders[i].stop > 0) {
+                traverse_any(bvh, rays[i], tmax[i], [&](std::uint32_t first, std::uint32_t n) {
+                    alone.push_back(first << 4 | n);
+                    return alone.size() >= recorders[i].stop;
+                });
+            }
+            ASSERT_EQ(recorders[i].leaves, alone) << "packet " << packet << " ray " << i;
+            visits += alone.size();
+            stopped += recorders[i].stop < (std::size_t{1} << 30) && !alone.empty() &&
+                       alone.size() == recorders[i].stop;
+        }
+    }
+    EXPECT_GT(visits, 10000);  // many leaves on the way, and
+    EXPECT_GT(stopped, 300);   // many rays stopped while their packet went on
 }
 
 TEST(Bvh, EmptySceneHasNoHits) {
