@@ -8,8 +8,10 @@
 // libraries trace the same arrays of rays; their answers are compared (hit or miss, distance,
 // occlusion) before any time is reported, so that a faster wrong answer cannot win.
 //
-// Timed: Tessera's closest_hit and occluded; Embree's rtcIntersect1 and rtcOccluded1 (single
-// rays, as Tessera traces them), and rtcIntersect16 / rtcOccluded16 on 4x4 pixel packets.
+// Timed: Tessera as its renderer traces these rays, camera rays as one packet per 4x4 pixel
+// block (closest_hits) and each block's shadow rays as one packet (occluded, where
+// block_shadow_packets_pay); Embree's rtcIntersect1 and rtcOccluded1 (single rays, the
+// target's peer), and rtcIntersect16 / rtcOccluded16 on packets of 16.
 // Build time is each library's own (Tessera: World from the Scene; Embree: rtcCommitScene
 // with RTC_BUILD_QUALITY_HIGH, and the default quality for reference). Memory: Tessera's BVH
 // nodes, references and triangles as stored for tracing; Embree's bytes from its memory
@@ -32,6 +34,7 @@
 #include <vector>
 
 #include "intersect.h"
+#include "shading.h"
 #include "terrain.h"
 #include "tessera/world.h"
 
@@ -89,24 +92,32 @@ Options parse(int argc, char** argv) {
     return o;
 }
 
+// The bench's point light, mesh.pov's (a light of the scene, so that the world is one the
+// renderer would shade with it).
+const Vec3 kLight{-12, 5, -2};
+
 struct RaySet {
     std::vector<tessera::detail::Ray> primary;
     std::vector<tessera::detail::Ray> shadow;
     std::vector<double> shadow_tmax;
+    // Block k's shadow rays are shadow[shadow_block[k] .. shadow_block[k + 1]).
+    std::vector<std::size_t> shadow_block;
 };
 
 // Primary rays of the bench's camera (POV-Ray's mesh.pov: 60 degrees horizontal), in 4x4
 // pixel blocks so that a packet of 16 is one block; shadow rays from Tessera's primary hits.
 RaySet make_rays(const tessera::World& world, const Options& o) {
     RaySet rays;
-    const Vec3 eye{0, 4, -9}, target{0, 0.6, 3}, light{-12, 5, -2};
+    const Vec3 eye{0, 4, -9}, target{0, 0.6, 3}, light = kLight;
     const Vec3 forward = tessera::normalize(target - eye);
     const Vec3 right = tessera::normalize(tessera::cross(forward, Vec3{0, 1, 0}));
     const Vec3 up = tessera::cross(right, forward);
     const double half_w = std::tan(30 * std::numbers::pi / 180);
     const double half_h = half_w * o.height / o.width;
+    std::vector<std::size_t> primary_block;
     for (int by = 0; by < o.height; by += 4) {
         for (int bx = 0; bx < o.width; bx += 4) {
+            primary_block.push_back(rays.primary.size());
             for (int y = by; y < std::min(by + 4, o.height); ++y) {
                 for (int x = bx; x < std::min(bx + 4, o.width); ++x) {
                     const double u = (2 * (x + 0.5) / o.width - 1) * half_w;
@@ -116,15 +127,21 @@ RaySet make_rays(const tessera::World& world, const Options& o) {
             }
         }
     }
-    for (const auto& r : rays.primary) {
-        tessera::detail::Hit hit;
-        if (!tessera::detail::closest_hit(world.data(), r, hit)) continue;
-        const auto s = tessera::detail::surface_at(world.data(), r, hit);
-        const Vec3 dir = tessera::normalize(light - s.point);
-        const Vec3 origin = tessera::detail::offset_origin(s, dir);
-        rays.shadow.push_back({origin, dir});
-        rays.shadow_tmax.push_back(tessera::length(light - origin));
+    primary_block.push_back(rays.primary.size());
+    for (std::size_t k = 0; k + 1 < primary_block.size(); ++k) {
+        rays.shadow_block.push_back(rays.shadow.size());
+        for (std::size_t i = primary_block[k]; i < primary_block[k + 1]; ++i) {
+            const auto& r = rays.primary[i];
+            tessera::detail::Hit hit;
+            if (!tessera::detail::closest_hit(world.data(), r, hit)) continue;
+            const auto s = tessera::detail::surface_at(world.data(), r, hit);
+            const Vec3 dir = tessera::normalize(light - s.point);
+            const Vec3 origin = tessera::detail::offset_origin(s, dir);
+            rays.shadow.push_back({origin, dir});
+            rays.shadow_tmax.push_back(tessera::length(light - origin));
+        }
     }
+    rays.shadow_block.push_back(rays.shadow.size());
     return rays;
 }
 
@@ -233,6 +250,7 @@ int main(int argc, char** argv) {
     const int n = tessera::bench::terrain_side(o.triangles);
     tessera::Scene scene;
     scene.objects.push_back(tessera::bench::terrain(n));
+    scene.lights.push_back(tessera::PointLight{kLight});
     const long tris = 2L * (n - 1) * (n - 1);
 
     const auto t0 = Clock::now();
@@ -327,11 +345,22 @@ int main(int argc, char** argv) {
                                           packet_hits, found);
         }
     };
-    // Shadow rays one by one, as the renderer traces them (their origins spread too much
-    // for packets to pay: measured slower than single rays on the 1M-triangle terrain).
+    // Shadow rays as the renderer traces them: a block's toward the light as one packet
+    // where block_shadow_packets_pay() (a single ray alone), else one by one. Both run over
+    // the blocks b .. e - 1.
+    const bool shadow_packets = tessera::detail::block_shadow_packets_pay(wd);
     auto tessera_shadow = [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i)
-            tessera::detail::occluded(wd, rays.shadow[i], rays.shadow_tmax[i]);
+        bool out[tessera::detail::kPacketSize];
+        for (std::size_t k = b; k < e; ++k) {
+            const std::size_t first = rays.shadow_block[k], end = rays.shadow_block[k + 1];
+            if (shadow_packets && end - first > 1) {
+                tessera::detail::occluded(wd, &rays.shadow[first], &rays.shadow_tmax[first],
+                                          static_cast<int>(end - first), out);
+            } else {
+                for (std::size_t i = first; i < end; ++i)
+                    tessera::detail::occluded(wd, rays.shadow[i], rays.shadow_tmax[i]);
+            }
+        }
     };
     auto embree1_primary = [&](std::size_t b, std::size_t e) {
         RTCIntersectContext c;
@@ -403,7 +432,8 @@ int main(int argc, char** argv) {
         auto measure = [&](auto& body, std::size_t count) {
             return best_of(o.repeat, [&] { return timed(count, threads, body); });
         };
-        const double tp = measure(tessera_primary, np), ts = measure(tessera_shadow, ns);
+        const double tp = measure(tessera_primary, np);
+        const double ts = measure(tessera_shadow, rays.shadow_block.size() - 1);
         const double e1p = measure(embree1_primary, np), e1s = measure(embree1_shadow, ns);
         const double e16p = measure(embree16_primary, np), e16s = measure(embree16_shadow, ns);
         const double tessera_s = tp + ts, embree1_s = e1p + e1s, embree16_s = e16p + e16s;

@@ -116,13 +116,19 @@ void add_samples(const WorldData& w, Tracer& tracer, PixelEstimate* const* activ
         // progressive sequence per pixel (SampleKey).
         const bool sobol = w.settings.sampler == SamplerKind::sobol;
         const SampleKey slot{0, sobol ? 0 : batch, sobol ? k : k - first, sobol ? 1 : count};
+        SampleKey keys[kBlockSide * kBlockSide];
+        const Hit* hit_of[kBlockSide * kBlockSide];
         for (int i = 0; i < n_active; ++i) {
-            PixelEstimate& p = *active[i];
-            SampleKey key = slot;
-            key.path = p.key;
-            const std::uint64_t before = tracer.rays();
-            p.add(tracer.shade_camera(rays[i], found[i] ? &hits[i] : nullptr, key), track);
-            p.rays += tracer.rays() - before;
+            keys[i] = slot;
+            keys[i].path = active[i]->key;
+            hit_of[i] = found[i] ? &hits[i] : nullptr;
+        }
+        Color colors[kBlockSide * kBlockSide];
+        std::uint64_t traced[kBlockSide * kBlockSide];
+        tracer.shade_camera(rays, hit_of, keys, n_active, colors, traced);
+        for (int i = 0; i < n_active; ++i) {
+            active[i]->add(colors[i], track);
+            active[i]->rays += traced[i];
         }
     }
 }

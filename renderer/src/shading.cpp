@@ -39,10 +39,54 @@ void light_pattern(SamplerKind sampler, const SampleKey& key, std::uint64_t labe
                  out);
 }
 
+// The shadow ray from `from` toward `target`, with its limit and its cosine with the normal
+// `n` of the surface `s`; false (and nothing written) when the surface faces away from it.
+[[gnu::always_inline]] inline bool shadow_ray(const Vec3& target, const Surface& s, const Vec3& n,
+                                              const RayOrigins& from, Ray& ray, double& tmax,
+                                              double& n_dot_l) {
+    const Vec3 to_light = target - s.point;
+    const double distance = length(to_light);
+    if (!(distance > 0)) return false;
+    const Vec3 l = to_light / distance;
+    const double cos = dot(n, l);
+    if (cos <= 0) return false;  // the light is behind the surface: no shadow ray
+    const Vec3& origin = from.origin(l);
+    ray = {origin, l};
+    tmax = length(target - origin);
+    n_dot_l = cos;
+    return true;
+}
+
+// The Lambert and Phong terms of one light sample in direction `l` (cosine `n_dot_l` with
+// the normal `n`) of a surface of material `m` and colour `c` seen from `view`.
+[[gnu::always_inline]] inline Color light_term(const Material& m, const Color& c, const Vec3& n,
+                                               const Vec3& view, const Vec3& l, double n_dot_l) {
+    Color term = m.diffuse * n_dot_l * c;
+    if (m.specular > 0) {
+        const Vec3 r = 2 * n_dot_l * n - l;  // l mirrored about n
+        const double r_dot_v = dot(r, view);
+        if (r_dot_v > 0) {
+            const double highlight = m.specular * portable_pow(r_dot_v, m.shininess);
+            term += Color{highlight, highlight, highlight};
+        }
+    }
+    return term;
+}
+
 }  // namespace
 
+bool block_shadow_packets_pay(const WorldData& w) {
+    return packets_pay(w.bvh) && w.item_bounds.empty() &&
+           2 * w.triangle_blocks.size() >= w.items.size() && !w.lights.empty() &&
+           std::none_of(w.lights.begin(), w.lights.end(),
+                        [](const LightSource& l) { return l.area; });
+}
+
 Tracer::Tracer(const WorldData& world, RenderStats& stats)
-    : world_(world), stats_(stats), hints_(world.lights.size()) {
+    : world_(world),
+      stats_(stats),
+      hints_(world.lights.size()),
+      block_shadow_packets_(block_shadow_packets_pay(world)) {
     std::uint32_t most = 1, most_probes = 0;
     for (const LightSource& l : world.lights) {
         most = std::max(most, l.samples);
@@ -70,36 +114,115 @@ Color Tracer::shade_camera(const Ray& ray, const Hit* hit, const SampleKey& key)
     return shade(ray, surface_at(world_, ray, *hit), 0, 1.0, key);
 }
 
+void Tracer::shade_camera(const Ray* rays, const Hit* const* hits, const SampleKey* keys, int count,
+                          Color* out, std::uint64_t* traced) {
+    if (!block_shadow_packets_) {
+        for (int i = 0; i < count; ++i) {
+            const std::uint64_t before = stats_.rays();
+            out[i] = shade_camera(rays[i], hits[i], keys[i]);
+            traced[i] = stats_.rays() - before;
+        }
+        return;
+    }
+    // The hits' surfaces, then the lights in order over the whole block (a pixel's sum runs
+    // in the order direct() runs it), then each hit's reflection and refraction. Every light
+    // is a point light, and this world keeps no item boxes for culls (no slack to work out).
+    Surface surfaces[kPacketSize];
+    Frame frames[kPacketSize];
+    RayOrigins from[kPacketSize];
+    Color direct_sum[kPacketSize];
+    int lit[kPacketSize], n_lit = 0;
+    for (int i = 0; i < count; ++i) {
+        ++stats_.camera_rays;
+        traced[i] = 1;
+        if (!hits[i]) continue;
+        ++stats_.camera_hits;
+        surfaces[i] = surface_at(world_, rays[i], *hits[i]);
+        frames[i] = frame(rays[i], surfaces[i]);
+        if (!frames[i].lit) continue;
+        from[i] = RayOrigins(shadow_surface(world_, surfaces[i], frames[i].view));
+        direct_sum[i] = {};
+        lit[n_lit++] = i;
+    }
+    Ray block_rays[kPacketSize];
+    double block_tmax[kPacketSize], block_n_dot_l[kPacketSize];
+    Color block_shadow[kPacketSize];
+    int owner[kPacketSize];
+    for (std::size_t li = 0; li < world_.lights.size(); ++li) {
+        const LightSource& light = world_.lights[li];
+        int n_rays = 0;
+        for (int k = 0; k < n_lit; ++k) {
+            const int i = lit[k];
+            if (shadow_ray(light.position, surfaces[i], frames[i].normal, from[i],
+                           block_rays[n_rays], block_tmax[n_rays], block_n_dot_l[n_rays])) {
+                owner[n_rays++] = i;
+                ++traced[i];
+            }
+        }
+        stats_.shadow_rays += static_cast<std::uint64_t>(n_rays);
+        shadow_factors(block_rays, block_tmax, n_rays, hints_[li], block_shadow);
+        for (int k = 0; k < n_rays; ++k) {
+            if (max_component(block_shadow[k]) <= 0) continue;
+            const Frame& f = frames[owner[k]];
+            direct_sum[owner[k]] += block_shadow[k] * light.power *
+                                    light_term(*f.material, f.color, f.normal, f.view,
+                                               block_rays[k].dir, block_n_dot_l[k]);
+        }
+    }
+    for (int i = 0; i < count; ++i) {
+        if (!hits[i]) {
+            out[i] = world_.settings.background;
+            continue;
+        }
+        const std::uint64_t before = stats_.rays();
+        Color color = world_.ambient * frames[i].color;
+        if (frames[i].lit) color += direct_sum[i];
+        out[i] = bounce(rays[i], surfaces[i], frames[i], 0, 1.0, keys[i], color);
+        traced[i] += stats_.rays() - before;
+    }
+}
+
 Color Tracer::trace(const Ray& ray, int depth, double weight, const SampleKey& key) {
     Hit hit;
     if (!closest_hit(world_, ray, hit)) return world_.settings.background;
     return shade(ray, surface_at(world_, ray, hit), depth, weight, key);
 }
 
-Color Tracer::shade(const Ray& ray, const Surface& s, int depth, double weight,
-                    const SampleKey& key) {
+inline Tracer::Frame Tracer::frame(const Ray& ray, const Surface& s) const {
     const Material& m = world_.materials[s.material];
-    const Color c = surface_color(m, s.point);
     // The ray meets the back of the surface: the inside of a sphere, the clockwise side of a
     // polygon or triangle. Normals are turned toward the ray for shading.
     const bool from_back = dot(ray.dir, s.normal) > 0;
-    const Vec3 facing = from_back ? -s.normal : s.normal;
-    Vec3 n = from_back ? -s.shading_normal : s.shading_normal;
-    const Vec3 view = -ray.dir;
+    return {&m,
+            surface_color(m, s.point),
+            from_back,
+            from_back ? -s.normal : s.normal,
+            from_back ? -s.shading_normal : s.shading_normal,
+            -ray.dir,
+            m.diffuse > 0 || m.specular > 0};
+}
 
-    Color color = world_.ambient * c;
-    if (m.diffuse > 0 || m.specular > 0) color += direct(s, n, view, m, c, key);
+Color Tracer::shade(const Ray& ray, const Surface& s, int depth, double weight,
+                    const SampleKey& key) {
+    const Frame f = frame(ray, s);
+    Color color = world_.ambient * f.color;
+    if (f.lit) color += direct(s, f.normal, f.view, *f.material, f.color, key);
+    return bounce(ray, s, f, depth, weight, key, color);
+}
+
+inline Color Tracer::bounce(const Ray& ray, const Surface& s, const Frame& f, int depth,
+                            double weight, const SampleKey& key, Color color) {
     if (depth >= world_.settings.max_depth) return color;
-
+    const Material& m = *f.material;
     // An interpolated normal can face away from the viewer at a grazing silhouette; the
     // mirror and refraction directions then come from the geometric normal.
-    if (dot(n, view) <= 0) n = facing;
-    const double cos_i = dot(n, view);
+    const Vec3 n = dot(f.normal, f.view) <= 0 ? f.facing : f.normal;
+    const double cos_i = dot(n, f.view);
     const double min_weight = world_.settings.min_weight;
     double reflectivity = m.reflectivity;
     if (m.transparency > 0) {
         // Snell's law with the ratio of the indices; leaving an object means going into 1.
-        const double eta = from_back ? m.ior : 1.0 / m.ior;
+        const double eta = f.from_back ? m.ior : 1.0 / m.ior;
         const std::optional<Vec3> refracted = refract(ray.dir, n, eta);
         if (!refracted) {
             reflectivity += m.transparency;  // total internal reflection keeps the energy
@@ -144,17 +267,8 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
                 const Point2 uv = light_points_[k];
                 target = light.position + uv.x * light.edge_u + uv.y * light.edge_v;
             }
-            const Vec3 to_light = target - s.point;
-            const double distance = length(to_light);
-            if (!(distance > 0)) continue;
-            const Vec3 l = to_light / distance;
-            const double n_dot_l = dot(n, l);
-            if (n_dot_l <= 0) continue;  // the light is behind the surface: no shadow ray
-            const Vec3& origin = from.origin(l);
-            shadow_rays_[count] = {origin, l};
-            shadow_tmax_[count] = length(target - origin);
-            shadow_n_dot_l_[count] = n_dot_l;
-            ++count;
+            count += shadow_ray(target, s, n, from, shadow_rays_[count], shadow_tmax_[count],
+                                shadow_n_dot_l_[count]);
         }
         // ...traced, unless an adaptive light's probes all agree: the point is fully lit or
         // fully hidden (or behind the same transparent surfaces), and every sample takes
@@ -180,18 +294,8 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
         // ...and summed in the order of the samples.
         for (int i = 0; i < count; ++i) {
             if (max_component(shadow_[i]) <= 0) continue;
-            const Vec3& l = shadow_rays_[i].dir;
-            const double n_dot_l = shadow_n_dot_l_[i];
-            Color term = m.diffuse * n_dot_l * c;
-            if (m.specular > 0) {
-                const Vec3 r = 2 * n_dot_l * n - l;  // l mirrored about n
-                const double r_dot_v = dot(r, view);
-                if (r_dot_v > 0) {
-                    const double highlight = m.specular * portable_pow(r_dot_v, m.shininess);
-                    term += Color{highlight, highlight, highlight};
-                }
-            }
-            sum += shadow_[i] * light.power * term;
+            sum += shadow_[i] * light.power *
+                   light_term(m, c, n, view, shadow_rays_[i].dir, shadow_n_dot_l_[i]);
         }
     }
     return sum;

@@ -33,6 +33,14 @@ struct SampleKey {
     SampleKey child(std::uint64_t label) const { return {hash(path, label), batch, index, count}; }
 };
 
+// Whether the shadow rays of a block's points toward each light (one from each point) are
+// worth tracing as one packet (traverse_packet_any): on a world large enough for packets, of
+// triangle meshes mostly, whose lights are all point lights. (Small worlds keep light
+// buffers, which serve their point lights better.) Measured, whole renders at 1920x1080 on
+// one thread against shading each pixel alone: terrains of 10k, 100k and 1M triangles 4%, 6%
+// and 9% faster, the teapot 2%; but the sphereflake of 7,381 spheres 5% slower.
+bool block_shadow_packets_pay(const WorldData& w);
+
 class Tracer {
   public:
     // Counts every ray it traces into `stats`. One Tracer per thread: it keeps scratch space
@@ -49,14 +57,34 @@ class Tracer {
     // The same, for a camera ray whose closest hit is already known (from a packet):
     // `hit` is null for a ray that hit nothing.
     Color shade_camera(const Ray& ray, const Hit* hit, const SampleKey& key);
+    // shade_camera() for the `count` (at most kPacketSize) camera rays of a block, with the
+    // same colours in out[i], and in traced[i] the number of rays each traced. Where
+    // block_shadow_packets_pay(), the block's shadow rays toward each light are one packet.
+    void shade_camera(const Ray* rays, const Hit* const* hits, const SampleKey* keys, int count,
+                      Color* out, std::uint64_t* traced);
 
     // Rays traced so far, of every kind.
     std::uint64_t rays() const { return stats_.rays(); }
 
   private:
+    // What shading a hit needs of its material and of the ray's side of the surface.
+    struct Frame {
+        const Material* material;
+        Color color;     // the surface colour, pattern applied
+        bool from_back;  // the ray meets the back of the surface
+        Vec3 facing;     // the geometric normal, turned toward the ray
+        Vec3 normal;     // the shading normal, turned likewise
+        Vec3 view;       // toward the ray's origin
+        bool lit;        // the material takes light (diffuse or specular)
+    };
+    [[gnu::always_inline]] Frame frame(const Ray& ray, const Surface& s) const;
+
     Color trace(const Ray& ray, int depth, double weight, const SampleKey& key);
     Color shade(const Ray& ray, const Surface& surface, int depth, double weight,
                 const SampleKey& key);
+    // `color` (ambient and direct light) plus the reflected and refracted rays' colours.
+    [[gnu::always_inline]] Color bounce(const Ray& ray, const Surface& s, const Frame& f, int depth,
+                                        double weight, const SampleKey& key, Color color);
     // Sum over light samples of S * E * (diffuse * C * N.L + specular * (R.V)^shininess).
     Color direct(const Surface& surface, const Vec3& normal, const Vec3& view,
                  const Material& material, const Color& color, const SampleKey& key);
@@ -78,6 +106,7 @@ class Tracer {
     const WorldData& world_;
     RenderStats& stats_;
     std::vector<BlockerHint> hints_;  // per light
+    bool block_shadow_packets_;       // shade_camera() for a block traces shadow packets
     // Scratch space for one light's samples: their pattern, and their shadow rays.
     std::vector<Point2> light_points_;
     std::vector<Ray> shadow_rays_;

@@ -48,6 +48,7 @@ inline Vec3 offset_origin(const Surface& s, const Vec3& dir) {
 // rays that leave it (a light's samples): origin(dir) is offset_origin(s, dir).
 class RayOrigins {
   public:
+    RayOrigins() = default;
     explicit RayOrigins(const Surface& s)
         : normal_(s.normal),
           front_(offset_origin(s, s.normal)),

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <random>
 
+#include "intersect.h"
 #include "pattern.h"
 #include "shading.h"
 #include "tessera/world.h"
@@ -88,6 +89,123 @@ tessera::Polygon square_at_z(double z, bool front_plus_z, const Material& m) {
     std::vector<Vec3> v{{-1, -1, z}, {1, -1, z}, {1, 1, z}, {-1, 1, z}};  // ccw seen from +z
     if (!front_plus_z) std::reverse(v.begin(), v.end());
     return {v, m};
+}
+
+TEST(Shading, BlockShadowPacketsGiveEachPixelItsOwnColour) {
+    // A rippled mesh under three point lights (with two, the order of a pixel's sum would not
+    // show), a glass ball and an opaque one casting shadows on it and a mirror ball
+    // reflecting it: blocks of camera rays shaded together (their shadow rays toward each
+    // light in one packet) against each ray shaded alone. Colours, ray counts and
+    // statistics must agree to the bit.
+    Scene s;
+    Mesh ground;
+    const int n = 24;
+    for (int j = 0; j <= n; ++j) {
+        for (int i = 0; i <= n; ++i) {
+            const double x = i * 0.25 - 3, z = j * 0.25 - 1;
+            ground.positions.push_back({x, 0.15 * std::sin(3 * x) * std::cos(2 * z), z});
+        }
+    }
+    for (std::uint32_t j = 0; j < n; ++j) {
+        for (std::uint32_t i = 0; i < n; ++i) {
+            const std::uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+            ground.triangles.push_back({a, b, d});
+            ground.triangles.push_back({a, d, c});
+        }
+    }
+    Material grass = diffuse({0.4, 0.7, 0.3}, 0.8);
+    grass.specular = 0.3;
+    grass.shininess = 20;
+    ground.material = grass;
+    s.objects.push_back(ground);
+    Material glass = diffuse({0.9, 0.8, 1}, 0.1);
+    glass.transparency = 0.8;
+    glass.ior = 1.5;
+    s.objects.push_back(Sphere{{-0.8, 0.7, 2}, 0.5, glass});
+    s.objects.push_back(Sphere{{0.8, 0.6, 3}, 0.4, diffuse({0.8, 0.2, 0.2}, 0.7)});
+    Material mirror = diffuse({0, 0, 0}, 0);
+    mirror.reflectivity = 0.9;
+    s.objects.push_back(Sphere{{0.4, 0.45, 1}, 0.35, mirror});
+    s.lights.push_back(PointLight{{-4, 5, -1}});
+    s.lights.push_back(PointLight{{3, 3, 0}, {1, 0.9, 0.8}, 0.6});
+    s.lights.push_back(PointLight{{0.5, 6, 4}, {0.7, 0.8, 1}, 0.3});
+    s.ambient = {0.05, 0.05, 0.05};
+    s.render.max_depth = 4;
+    const World world(s);
+    const WorldData& w = world.data();
+    ASSERT_TRUE(block_shadow_packets_pay(w));
+
+    RenderStats block_stats, alone_stats;
+    Tracer block_tracer(w, block_stats), alone_tracer(w, alone_stats);
+    std::mt19937_64 rng(8);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int lit = 0;
+    for (int block = 0; block < 400; ++block) {
+        const int count = 1 + block % kPacketSize;
+        const Vec3 eye{u(rng) * 0.5, 2, -3};
+        const Vec3 aim = normalize(Vec3{u(rng) * 0.6, -0.45 + 0.2 * u(rng), 1});
+        Ray rays[kPacketSize];
+        Hit hits[kPacketSize];
+        bool found[kPacketSize];
+        const Hit* hit_of[kPacketSize];
+        SampleKey keys[kPacketSize];
+        for (int i = 0; i < count; ++i) {
+            rays[i] = {eye, normalize(aim + Vec3{i % 4 - 1.5, i / 4 - 1.5, 0} * 0.004)};
+            keys[i] = SampleKey{rng()};
+        }
+        closest_hits(w, rays, count, hits, found);
+        for (int i = 0; i < count; ++i)
+            hit_of[i] = found[i] ? &hits[i] : nullptr;
+        Color together[kPacketSize];
+        std::uint64_t traced[kPacketSize];
+        block_tracer.shade_camera(rays, hit_of, keys, count, together, traced);
+        for (int i = 0; i < count; ++i) {
+            const std::uint64_t before = alone_tracer.rays();
+            const Color alone = alone_tracer.shade_camera(rays[i], hit_of[i], keys[i]);
+            ASSERT_EQ(together[i], alone) << "block " << block << " ray " << i;
+            ASSERT_EQ(traced[i], alone_tracer.rays() - before) << "block " << block;
+            lit += alone.x > 2 * s.ambient.x;
+        }
+    }
+    EXPECT_EQ(block_stats.rays(), alone_stats.rays());
+    EXPECT_EQ(block_stats.shadow_rays, alone_stats.shadow_rays);
+    EXPECT_EQ(block_stats.reflection_rays, alone_stats.reflection_rays);
+    EXPECT_EQ(block_stats.camera_hits, alone_stats.camera_hits);
+    EXPECT_GT(lit, 1000);                         // most pixels see light, and
+    EXPECT_GT(block_stats.refraction_rays, 100);  // the glass and
+    EXPECT_GT(block_stats.reflection_rays, 100);  // the mirror are in view
+}
+
+TEST(Shading, BlockShadowPacketsOnlyWhereTheyPay) {
+    // Not on a small world (its light buffers serve it), nor on one of spheres (measured
+    // slower), nor under an area light (whose many rays from one point make packets of
+    // their own).
+    std::mt19937_64 rng(2);
+    std::uniform_real_distribution<double> u(-5, 5);
+    Scene mesh_scene;
+    Mesh m;
+    for (std::uint32_t i = 0; i < 400; ++i) {
+        const Vec3 c{u(rng), u(rng), u(rng)};
+        m.positions.insert(m.positions.end(), {c, c + Vec3{0.3, 0, 0}, c + Vec3{0, 0.3, 0}});
+        m.triangles.push_back({3 * i, 3 * i + 1, 3 * i + 2});
+    }
+    mesh_scene.objects.push_back(m);
+    mesh_scene.lights.push_back(PointLight{{0, 10, 0}});
+    EXPECT_TRUE(block_shadow_packets_pay(World(mesh_scene).data()));
+
+    Scene small = mesh_scene;
+    small.objects = {Sphere{{0, 0, 0}, 1}, Sphere{{2, 0, 0}, 1}};
+    EXPECT_FALSE(block_shadow_packets_pay(World(small).data()));
+
+    Scene spheres = mesh_scene;
+    spheres.objects.clear();
+    for (int i = 0; i < 400; ++i)
+        spheres.objects.push_back(Sphere{{u(rng), u(rng), u(rng)}, 0.2});
+    EXPECT_FALSE(block_shadow_packets_pay(World(spheres).data()));
+
+    Scene area = mesh_scene;
+    area.lights.push_back(RectLight{{0, 10, 0}, {1, 0, 0}, {0, 0, 1}});
+    EXPECT_FALSE(block_shadow_packets_pay(World(area).data()));
 }
 
 TEST(Shading, DiffuseSphereUnderOnePointLight) {
