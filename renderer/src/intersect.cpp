@@ -59,8 +59,6 @@ class ClosestSearch {
     Hit hit;
     bool found = false;
 
-    bool done() const { return false; }
-
     void visit_leaf(std::uint32_t first, std::uint32_t count) {
         const Ray& ray = leaf_ray_.ray;
         for (std::uint32_t i = first; i < first + count; ++i) {

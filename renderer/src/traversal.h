@@ -354,8 +354,9 @@ inline bool packets_pay(const Bvh4& bvh) {
     return bvh.nodes().size() >= kPacketMinNodes;
 }
 
-// Walks the BVH for a packet of rays, each with its own search: a Search has `tmax` (its
-// current limit), done() (nothing more to find) and visit_leaf(first, count). Leaves are
+// Walks the BVH for a packet of rays, each with its own search for the closest hit (searches
+// that may stop at any hit take traverse_packet_any()): a Search has `tmax` (its current
+// limit, which only shrinks) and visit_leaf(first, count). Leaves are
 // offered to every ray whose own box test enters them, so each search sees at least the
 // leaves the single-ray traversal would show it. Returns false, having walked nothing, when
 // the rays are not coherent enough for a packet (the caller then goes ray by ray).
@@ -366,20 +367,19 @@ bool traverse_packet(const Bvh4& bvh, const Ray* rays, Search* const* search, in
         box_rays[i] = BoxRay(rays[i]);
     PacketFrustum frustum;
     if (bvh.empty() || count < 2 || !make_frustum(box_rays, count, frustum)) return false;
-    // The farthest any unfinished ray still looks; -1 once all are done.
+    // The farthest any ray still looks.
     auto packet_tmax = [&] {
-        double m = -1;
-        for (int i = 0; i < count; ++i) {
-            if (!search[i]->done()) m = std::max(m, search[i]->tmax);
-        }
-        return m < 0 ? -1.0f : float_up(m);
+        double m = search[0]->tmax;
+        for (int i = 1; i < count; ++i)
+            m = std::max(m, search[i]->tmax);
+        return float_up(m);
     };
     const Bvh4Node* nodes = bvh.nodes().data();
     TraversalEntry stack[Bvh4::kStackSize + 3];
     int top = 0;
     stack[top++] = {0, 0.0f};
     float tmax_f = packet_tmax();  // changes only when leaves are visited
-    while (top > 0 && tmax_f >= 0) {
+    while (top > 0) {
         const TraversalEntry e = stack[--top];
         if (e.tnear > tmax_f) continue;
         const Bvh4Node& node = nodes[e.child];
@@ -399,12 +399,11 @@ bool traverse_packet(const Bvh4& bvh, const Ray* rays, Search* const* search, in
         // Leaves: each ray by its own box test, then its own search.
         if (leaves != 0) {
             for (int i = 0; i < count; ++i) {
-                if (search[i]->done()) continue;
                 __m128 ray_tnear;
                 int own = hit_children(node, box_rays[i], _mm_set1_ps(float_up(search[i]->tmax)),
                                        ray_tnear) &
                           leaves;
-                for (; own != 0 && !search[i]->done(); own &= own - 1) {
+                for (; own != 0; own &= own - 1) {
                     const std::uint32_t leaf =
                         node.child[__builtin_ctz(static_cast<unsigned>(own))];
                     search[i]->visit_leaf(Bvh4Node::leaf_first(leaf), Bvh4Node::leaf_count(leaf));
