@@ -63,8 +63,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
-find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
+find_package(ZLIB REQUIRED)
+find_path(STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
 # Debian's cpp-httplib is a compiled library; its pkg-config flags (OpenSSL, zlib, brotli
 # support) change its types' layout, so every user of it must compile with them.
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -1,5 +1,5 @@
 // render_bench: trace time and rays per second of scenes at a chosen size and thread counts,
-// and the time to encode the image as PNG.
+// and the time to encode the image as PNG (on as many threads as the trace).
 //
 //   render_bench [--size WxH] [--threads 1,2] [--repeat N] [--samples N] [--fov DEG]
 //                [--csv FILE] SCENE...
@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
                 best = std::min(best, result.stats.ms);
                 rays = result.stats.rays();
                 const auto start = std::chrono::steady_clock::now();
-                const auto png = tessera::encode_png(result.image, scene.render.transfer);
+                const auto png = tessera::encode_png(result.image, scene.render.transfer, threads);
                 best_png = std::min(best_png, ms_since(start));
             }
             const double mrays = rays / best / 1e3;

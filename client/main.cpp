@@ -118,7 +118,8 @@ std::vector<std::uint8_t> render_here(const RenderArgs& args, const SceneInput& 
     const RenderResult result = render(world, options);
     if (InterruptGuard::signal() != 0) return {};
     const auto encode_start = std::chrono::steady_clock::now();
-    std::vector<std::uint8_t> bytes = encode(result.image, args.format, in.scene.render.transfer);
+    std::vector<std::uint8_t> bytes =
+        encode(result.image, args.format, in.scene.render.transfer, args.threads);
     if (args.stats) print_stats(result.stats, world.info(), ms_since(encode_start), result.image);
     return bytes;
 }

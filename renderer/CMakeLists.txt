@@ -14,6 +14,7 @@ add_library(tessera_renderer STATIC
     src/nff_reader.cpp
     src/obj_reader.cpp
     src/pixel_block.cpp
+    src/png_encoder.cpp
     src/polygon_shape.cpp
     src/region.cpp
     src/render.cpp
@@ -31,7 +32,7 @@ target_include_directories(tessera_renderer
     PRIVATE src ${STB_INCLUDE_DIR})
 target_link_libraries(tessera_renderer
     PUBLIC Threads::Threads
-    PRIVATE nlohmann_json::nlohmann_json Boost::headers PkgConfig::LIBDEFLATE
+    PRIVATE nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB
             tessera_warnings tessera_fp)
 # Determinism holds for consumers too: inline code from the public headers is compiled by them.
 target_compile_options(tessera_renderer INTERFACE -ffp-contract=off)

@@ -4,7 +4,7 @@ set -euo pipefail
 
 packages=(
     g++ cmake ninja-build pkg-config python3
-    nlohmann-json3-dev libboost-dev libstb-dev libdeflate-dev libgtest-dev
+    nlohmann-json3-dev libboost-dev libstb-dev zlib1g-dev libgtest-dev
     libcpp-httplib-dev
     povray libembree-dev  # the peers of bench/ (the renderer itself needs neither)
     python3-matplotlib    # the charts of bench/accuracy.py (its CTest runs without them)

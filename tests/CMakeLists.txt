@@ -24,6 +24,7 @@ add_executable(renderer_tests
     renderer/light_buffer_test.cpp
     renderer/nff_reader_test.cpp
     renderer/obj_reader_test.cpp
+    renderer/png_encoder_test.cpp
     renderer/point_light_falloff_test.cpp
     renderer/portable_math_test.cpp
     renderer/rect_light_convergence_test.cpp
@@ -40,17 +41,18 @@ add_executable(renderer_tests
     renderer/world_test.cpp
 )
 target_include_directories(renderer_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer/src)
-target_link_libraries(renderer_tests PRIVATE tessera::renderer GTest::gtest_main tessera_warnings tessera_fp)
+target_link_libraries(renderer_tests PRIVATE tessera::renderer GTest::gtest_main ZLIB::ZLIB tessera_warnings tessera_fp)
 target_compile_definitions(renderer_tests PRIVATE
     TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
     TESSERA_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 # Under ThreadSanitizer (the tsan preset) only what runs threads is registered: of the
-# renderer, the tiles and determinism tests (thread pools, cancellation); the server's and the
+# renderer, the tiles and determinism tests (thread pools, cancellation) and the PNG
+# encoder's (bands on threads); the server's and the
 # client's tests; the server as a process; the cluster test. The rest is single-threaded and
 # runs under ASan and UBSan (the asan preset) with everything else.
 set(tsan_only_threads "")
 if(TESSERA_SANITIZER STREQUAL "thread")
-    set(tsan_only_threads TEST_FILTER "Tiles.*:Determinism.*:*/Determinism.*")
+    set(tsan_only_threads TEST_FILTER "Tiles.*:Determinism.*:*/Determinism.*:PngEncoder.*")
 endif()
 gtest_discover_tests(renderer_tests DISCOVERY_TIMEOUT 60 ${tsan_only_threads})
 

@@ -140,8 +140,13 @@ std::uint8_t to_8bit(float linear, Transfer transfer) {
     return code_table(transfer)(linear);
 }
 
-std::vector<std::uint8_t> to_8bit(const Image& image, Transfer transfer) {
+void to_8bit(const float* linear, std::size_t count, std::uint8_t* out, Transfer transfer) {
     const CodeTable& table = code_table(transfer);
+    for (std::size_t i = 0; i < count; ++i)
+        out[i] = table(linear[i]);
+}
+
+std::vector<std::uint8_t> to_8bit(const Image& image, Transfer transfer) {
     const std::size_t n = image.pixel_count() * 3;
     std::vector<std::uint8_t> bytes(n);
     // Plain pointers: a byte store through the vector could alias its own data pointer,
@@ -149,11 +154,9 @@ std::vector<std::uint8_t> to_8bit(const Image& image, Transfer transfer) {
     const float* rgb = image.data();
     std::uint8_t* out = bytes.data();
     auto convert = [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i)
-            out[i] = table(rgb[i]);
+        to_8bit(rgb + begin, end - begin, out + begin, transfer);
     };
-    // A large image in two halves at once: it is most of the time of encoding a PNG, and the
-    // values do not depend on each other.
+    // A large image in two halves at once: the values do not depend on each other.
     constexpr std::size_t kParallelAbove = 3 << 20;
     if (n < kParallelAbove || std::thread::hardware_concurrency() < 2) {
         convert(0, n);

@@ -1,7 +1,5 @@
 #include "tessera/image_io.h"
 
-#include <libdeflate.h>
-
 #include <bit>
 #include <charconv>
 #include <climits>
@@ -12,57 +10,12 @@
 #include <new>
 #include <stdexcept>
 
-namespace {
-
-// stb's own deflate is slow and compresses poorly. libdeflate on the Sub-filtered rows of the
-// Whitted scene at 1920x1080, measured: level 1 17 ms and 252 kB, level 2 13 ms and 247 kB,
-// level 4 14 ms and 238 kB, level 6 (its default) 22 ms and 223 kB. Level 2 is the fastest,
-// for 11% more bytes than level 6: a render service encodes every image it answers, and
-// the encoding should stay a small part of the time of the render.
-constexpr int kDeflateLevel = 2;
-
-// stb_image_write calls this for the IDAT stream and frees the result with STBIW_FREE
-// (free), so the buffer must come from malloc.
-unsigned char* zlib_compress(const unsigned char* data, int data_len, int* out_len,
-                             int /*stb's level, unused*/) {
-    // One compressor per thread, kept: allocating one (hundreds of kB of tables) per image
-    // costs a millisecond.
-    struct Free {
-        void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
-    };
-    thread_local std::unique_ptr<libdeflate_compressor, Free> kept(
-        libdeflate_alloc_compressor(kDeflateLevel));
-    libdeflate_compressor* compressor = kept.get();
-    if (compressor == nullptr) return nullptr;
-    const std::size_t bound =
-        libdeflate_zlib_compress_bound(compressor, static_cast<std::size_t>(data_len));
-    auto* out = static_cast<unsigned char*>(std::malloc(bound));
-    std::size_t written = 0;
-    if (out != nullptr) {
-        written = libdeflate_zlib_compress(compressor, data, static_cast<std::size_t>(data_len),
-                                           out, bound);
-    }
-    if (written == 0 || written > INT_MAX) {
-        std::free(out);
-        return nullptr;
-    }
-    *out_len = static_cast<int>(written);
-    return out;
-}
-
-}  // namespace
-
-// This file is the only user of stb_image_write: its functions stay file-local (static).
-#define STB_IMAGE_WRITE_STATIC
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#define STBIW_ZLIB_COMPRESS zlib_compress
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-function"
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 #pragma GCC diagnostic ignored "-Wshadow"
 #endif
-#include <stb/stb_image_write.h>
 // The PNG reader, for tiles rendered apart and stitched (PNG only, file-local functions).
 #define STBI_ONLY_PNG
 #define STB_IMAGE_STATIC
@@ -72,25 +25,9 @@ unsigned char* zlib_compress(const unsigned char* data, int data_len, int* out_l
 #pragma GCC diagnostic pop
 #endif
 
-namespace {
-
-// Every row with the Sub filter rather than stb's per-row choice (all five tried, the
-// smallest sum of absolute values kept): on our renders at 1920x1080 the choice costs 30 ms
-// and gives files 4-6% larger than Sub alone. Set once, before main, since stb reads a
-// global.
-const bool kSubFilterForced = (stbi_write_force_png_filter = 1, true);
-
-}  // namespace
-
 namespace tessera {
 
 namespace {
-
-void append_bytes(void* context, void* data, int size) {
-    auto* out = static_cast<std::vector<std::uint8_t>*>(context);
-    const auto* bytes = static_cast<const std::uint8_t*>(data);
-    out->insert(out->end(), bytes, bytes + size);
-}
 
 // A float's bytes in the given order.
 void put_float(std::uint8_t* out, float f, bool little_endian) {
@@ -164,32 +101,6 @@ constexpr long long kMaxPfmPixels = 1LL << 28;
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_png(const Rgb8Image& image) {
-    const int width = image.width;
-    const int height = image.height;
-    if (width <= 0 || height <= 0) throw std::invalid_argument("encode_png: empty image");
-    // stb indexes its filter buffer with int: (3 * width + 1) * height must fit.
-    if ((3LL * width + 1) * height > INT_MAX) {
-        throw std::length_error("encode_png: image too large for PNG encoding");
-    }
-    if (image.rgb.size() != static_cast<std::size_t>(width) * height * 3) {
-        throw std::invalid_argument("encode_png: pixel count does not match the size");
-    }
-    std::vector<std::uint8_t> png;
-    if (stbi_write_png_to_func(append_bytes, &png, width, height, 3, image.rgb.data(),
-                               width * 3) == 0) {
-        throw std::bad_alloc();  // stb fails only when an allocation fails
-    }
-    return png;
-}
-
-std::vector<std::uint8_t> encode_png(const Image& image, Transfer transfer) {
-    if (image.width() == 0 || image.height() == 0) {
-        throw std::invalid_argument("encode_png: empty image");
-    }
-    return encode_png(Rgb8Image{image.width(), image.height(), to_8bit(image, transfer)});
-}
-
 Expected<Rgb8Image, std::string> decode_png(std::string_view bytes) {
     if (bytes.size() > static_cast<std::size_t>(INT_MAX)) return Unexpected{std::string("PNG: too large")};
     int width = 0, height = 0, channels = 0;
@@ -226,10 +137,11 @@ std::vector<std::uint8_t> encode_pfm(const Image& image) {
     return out;
 }
 
-std::vector<std::uint8_t> encode(const Image& image, ImageFormat format, Transfer transfer) {
+std::vector<std::uint8_t> encode(const Image& image, ImageFormat format, Transfer transfer,
+                                 int threads) {
     switch (format) {
         case ImageFormat::png:
-            return encode_png(image, transfer);
+            return encode_png(image, transfer, threads);
         case ImageFormat::pfm:
             return encode_pfm(image);
     }

@@ -46,4 +46,7 @@ std::uint8_t to_8bit(float linear, Transfer transfer);
 // The image as 8-bit RGB bytes, row-major, top row first.
 std::vector<std::uint8_t> to_8bit(const Image& image, Transfer transfer);
 
+// `count` values at once, each as to_8bit(value, transfer) gives it.
+void to_8bit(const float* linear, std::size_t count, std::uint8_t* out, Transfer transfer);
+
 }  // namespace tessera
