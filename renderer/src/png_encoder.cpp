@@ -158,6 +158,8 @@ std::vector<std::uint8_t> encode_png_rows(int width, int height, const PngRowSou
                                           unsigned threads) {
     if (width <= 0 || height <= 0) throw std::invalid_argument("encode_png: empty image");
     const std::size_t row_bytes = static_cast<std::size_t>(width) * 3 + 1;
+    // zlib counts a band's bytes in 32 bits; no image we render comes near.
+    if (row_bytes > (std::size_t{1} << 30)) throw std::length_error("encode_png: rows too wide");
     const int rows_per_band = static_cast<int>(
         std::clamp<std::size_t>(kBandBytes / row_bytes, 1, static_cast<std::size_t>(height)));
     const int band_count = (height + rows_per_band - 1) / rows_per_band;
