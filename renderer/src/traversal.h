@@ -206,6 +206,114 @@ inline std::uint64_t spread_children(int h) {
     return table[h];
 }
 
+// The box tests of a packet's rays against a node, one ray at a time (SSE): for each ray i
+// of `active`, the children c of `node` it enters before its limit, as bits 16 c + i.
+class PacketBoxTests {
+  public:
+    PacketBoxTests(const Ray* rays, const double* tmax, int count) {
+        for (int i = 0; i < count; ++i) {
+            box_rays_[i] = BoxRay(rays[i]);
+            limit_[i] = _mm_set1_ps(float_up(tmax[i]));
+        }
+    }
+
+    std::uint64_t entered(const Bvh4Node& node, unsigned active) const {
+        std::uint64_t child_rays = 0;
+        for (unsigned m = active; m != 0; m &= m - 1) {
+            const int i = __builtin_ctz(m);
+            __m128 tnear4;
+            child_rays |= spread_children(hit_children(node, box_rays_[i], limit_[i], tnear4)) << i;
+        }
+        return child_rays;
+    }
+
+  private:
+    BoxRay box_rays_[kPacketSize];
+    __m128 limit_[kPacketSize];
+};
+
+// The same tests two rays at a time, with AVX where the processor has it: ray 2p in the low
+// half of each 256-bit register and ray 2p + 1 in the high half, the node's four boxes in
+// both. The same operations on the same values as PacketBoxTests, lane by lane, so the same
+// bits (tested). Where the two rays of a pair face an axis from opposite sides, each half
+// loads its own planes.
+class PacketBoxTestsAvx {
+  public:
+    [[gnu::target("avx")]] PacketBoxTestsAvx(const Ray* rays, const double* tmax, int count) {
+        BoxRay one[kPacketSize];
+        __m128 limit[kPacketSize];
+        for (int i = 0; i < count; ++i) {
+            one[i] = BoxRay(rays[i]);
+            limit[i] = _mm_set1_ps(float_up(tmax[i]));
+        }
+        if (count % 2 == 1) {  // the odd ray's partner: never active, its bits are masked off
+            one[count] = one[count - 1];
+            limit[count] = limit[count - 1];
+        }
+        for (int p = 0; p < (count + 1) / 2; ++p) {
+            const BoxRay &a = one[2 * p], &b = one[2 * p + 1];
+            Pair& pair = pairs_[p];
+            for (int k = 0; k < 3; ++k) {
+                pair.near_origin[k] = _mm256_set_m128(b.near_origin[k], a.near_origin[k]);
+                pair.far_origin[k] = _mm256_set_m128(b.far_origin[k], a.far_origin[k]);
+                pair.inv_near[k] = _mm256_set_m128(b.inv_near[k], a.inv_near[k]);
+                pair.inv_far[k] = _mm256_set_m128(b.inv_far[k], a.inv_far[k]);
+                pair.near_is_lo[k][0] = a.near_is_lo[k];
+                pair.near_is_lo[k][1] = b.near_is_lo[k];
+            }
+            pair.limit = _mm256_set_m128(limit[2 * p + 1], limit[2 * p]);
+        }
+    }
+
+    [[gnu::target("avx")]] std::uint64_t entered(const Bvh4Node& node, unsigned active) const {
+        std::uint64_t child_rays = 0;
+        // Bit 2p for each pair with a ray still active.
+        for (unsigned m = (active | active >> 1) & 0x5555u; m != 0; m &= m - 1) {
+            const int i = __builtin_ctz(m);
+            const Pair& pair = pairs_[i / 2];
+            __m256 t0 = _mm256_setzero_ps(), t1 = pair.limit;
+            for (int k = 0; k < 3; ++k) {
+                const bool lo_a = pair.near_is_lo[k][0], lo_b = pair.near_is_lo[k][1];
+                __m256 near_bound, far_bound;
+                if (lo_a == lo_b) {
+                    near_bound = _mm256_broadcast_ps(
+                        reinterpret_cast<const __m128*>(lo_a ? node.lo[k] : node.hi[k]));
+                    far_bound = _mm256_broadcast_ps(
+                        reinterpret_cast<const __m128*>(lo_a ? node.hi[k] : node.lo[k]));
+                } else {
+                    near_bound = _mm256_set_m128(_mm_load_ps(lo_b ? node.lo[k] : node.hi[k]),
+                                                 _mm_load_ps(lo_a ? node.lo[k] : node.hi[k]));
+                    far_bound = _mm256_set_m128(_mm_load_ps(lo_b ? node.hi[k] : node.lo[k]),
+                                                _mm_load_ps(lo_a ? node.hi[k] : node.lo[k]));
+                }
+                const __m256 tn =
+                    _mm256_mul_ps(_mm256_sub_ps(near_bound, pair.near_origin[k]), pair.inv_near[k]);
+                const __m256 tf =
+                    _mm256_mul_ps(_mm256_sub_ps(far_bound, pair.far_origin[k]), pair.inv_far[k]);
+                t0 = _mm256_max_ps(tn, t0);  // as hit_children(): the second operand on NaN
+                t1 = _mm256_min_ps(tf, t1);
+            }
+            const int h = _mm256_movemask_ps(_mm256_cmp_ps(t0, t1, _CMP_LE_OS));  // as cmpleps
+            child_rays |= spread_children(h & 15) << i | spread_children(h >> 4) << (i + 1);
+        }
+        // The partners of active rays were tested too: their bits go.
+        return child_rays & (std::uint64_t{active} * 0x0001000100010001ull);
+    }
+
+  private:
+    struct Pair {
+        __m256 near_origin[3], far_origin[3], inv_near[3], inv_far[3], limit;
+        bool near_is_lo[3][2];
+    };
+    Pair pairs_[kPacketSize / 2];
+};
+
+// Whether this processor (and its operating system) runs AVX: asked once.
+inline bool cpu_has_avx() {
+    static const bool has = __builtin_cpu_supports("avx");
+    return has;
+}
+
 // Walks the BVH for a packet of searches that may stop at any hit (occlusion or
 // transmittance; their limits `tmax` never change), each ray by its own box tests: a stack
 // entry carries the mask of the rays that entered it, so each ray visits exactly the nodes
@@ -215,18 +323,15 @@ inline std::uint64_t spread_children(int h) {
 // No frustum is needed, so the rays may come from anywhere (the shadow rays of a block's
 // points toward a point light, whose frustum's interval bounds are loose; measured: 16 such
 // rays visited 5 times the nodes of one ray walking alone). Search has done() and
-// visit_leaf(first, count).
-template <class Search>
-void traverse_packet_any(const Bvh4& bvh, const Ray* rays, const double* tmax,
-                         Search* const* search, int count) {
+// visit_leaf(first, count). Tests is PacketBoxTests or PacketBoxTestsAvx (the same answers).
+template <class Tests, class Search>
+[[gnu::always_inline]] inline void traverse_packet_any_with(const Bvh4& bvh, const Ray* rays,
+                                                            const double* tmax,
+                                                            Search* const* search, int count) {
     static_assert(kPacketSize <= 16, "a child's rays are 16 bits of a 64-bit word");
     if (bvh.empty()) return;
-    BoxRay box_rays[kPacketSize];
-    __m128 limit[kPacketSize];
     unsigned done = 0;
     for (int i = 0; i < count; ++i) {
-        box_rays[i] = BoxRay(rays[i]);
-        limit[i] = _mm_set1_ps(float_up(tmax[i]));
         if (search[i]->done()) done |= 1u << i;
     }
     const unsigned all = (1u << count) - 1;
@@ -239,15 +344,11 @@ void traverse_packet_any(const Bvh4& bvh, const Ray* rays, const double* tmax,
     int top = 0;
     Entry current{0, all & ~done};
     if (current.rays == 0) return;
+    const Tests tests(rays, tmax, count);
     const Bvh4Node* nodes = bvh.nodes().data();
     for (;;) {
         const Bvh4Node& node = nodes[current.node];
-        std::uint64_t child_rays = 0;
-        for (unsigned m = current.rays; m != 0; m &= m - 1) {
-            const int i = __builtin_ctz(m);
-            __m128 tnear4;
-            child_rays |= spread_children(hit_children(node, box_rays[i], limit[i], tnear4)) << i;
-        }
+        const std::uint64_t child_rays = tests.entered(node, current.rays);
         for (int c = 0; c < 4; ++c) {
             const auto entered = static_cast<unsigned>(child_rays >> (16 * c)) & 0xffffu;
             if (entered == 0) continue;
@@ -271,6 +372,24 @@ void traverse_packet_any(const Bvh4& bvh, const Ray* rays, const double* tmax,
             current = stack[--top];
             current.rays &= ~done;
         } while (current.rays == 0);
+    }
+}
+
+// The walk compiled for AVX as a whole, so that its box tests inline into it.
+template <class Search>
+[[gnu::target("avx")]] void traverse_packet_any_avx(const Bvh4& bvh, const Ray* rays,
+                                                    const double* tmax, Search* const* search,
+                                                    int count) {
+    traverse_packet_any_with<PacketBoxTestsAvx>(bvh, rays, tmax, search, count);
+}
+
+template <class Search>
+void traverse_packet_any(const Bvh4& bvh, const Ray* rays, const double* tmax,
+                         Search* const* search, int count) {
+    if (cpu_has_avx()) {
+        traverse_packet_any_avx(bvh, rays, tmax, search, count);
+    } else {
+        traverse_packet_any_with<PacketBoxTests>(bvh, rays, tmax, search, count);
     }
 }
 

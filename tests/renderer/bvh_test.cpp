@@ -261,11 +261,17 @@ TEST(Bvh, ClosestHitEqualsBruteForce) {
     EXPECT_GT(hits, 100);  // the test means something only if many rays hit
 }
 
-TEST(Bvh, PacketWalkShowsEachRayTheLeavesOfItsOwnWalk) {
-    // traverse_packet_any() against traverse_any() ray by ray: each ray must be offered the
-    // very same leaves in the very same order, also when it stops early (after `stop` of
-    // them) while the others go on. Packets: the shadow rays of neighbouring points toward
-    // one light, rays from one point, and rays from anywhere to anywhere.
+// traverse_packet_any() against traverse_any() ray by ray: each ray must be offered the very
+// same leaves in the very same order, also when it stops early (after `stop` of them) while
+// the others go on. Packets: the shadow rays of neighbouring points toward one light, rays
+// from one point, and rays from anywhere to anywhere (whose pairs of rays, in the AVX tests,
+// face the boxes from different sides). For both box tests, SSE and AVX, whichever the
+// processor would get.
+class PacketWalk : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PacketWalk, ShowsEachRayTheLeavesOfItsOwnWalk) {
+    const bool avx = GetParam();
+    if (avx && !cpu_has_avx()) GTEST_SKIP() << "this processor has no AVX";
     std::mt19937_64 rng(77);
     Scene s;
     s.objects.push_back(soup(3000, rng));
@@ -301,7 +307,11 @@ TEST(Bvh, PacketWalkShowsEachRayTheLeavesOfItsOwnWalk) {
             recorders[i].stop = i % 3 == 0 ? stop_after(rng) : std::size_t{1} << 30;
             search[i] = &recorders[i];
         }
-        traverse_packet_any(bvh, rays, tmax, search, count);
+        if (avx) {
+            traverse_packet_any_avx(bvh, rays, tmax, search, count);
+        } else {
+            traverse_packet_any_with<PacketBoxTests>(bvh, rays, tmax, search, count);
+        }
         for (int i = 0; i < count; ++i) {
             std::vector<std::uint32_t> alone;
             if (recorders[i].stop > 0) {
@@ -319,6 +329,76 @@ TEST(Bvh, PacketWalkShowsEachRayTheLeavesOfItsOwnWalk) {
     EXPECT_GT(visits, 10000);  // many leaves on the way, and
     EXPECT_GT(stopped, 300);   // many rays stopped while their packet went on
 }
+
+// Where box tests meet their edge cases: boxes flat in one axis with integer faces, and rays
+// along the axes from points on those faces (0 times an infinite reciprocal, NaN) or along
+// lattice diagonals (entry and exit distances equal at edges and corners).
+TEST_P(PacketWalk, AgreesAlongTheAxesAndOnTheFaces) {
+    const bool avx = GetParam();
+    if (avx && !cpu_has_avx()) GTEST_SKIP() << "this processor has no AVX";
+    std::mt19937_64 rng(5);
+    std::uniform_int_distribution<int> cell(-6, 5), axis(0, 2);
+    Mesh m;
+    for (int i = 0; i < 1500; ++i) {
+        const Vec3 c{double(cell(rng)), double(cell(rng)), double(cell(rng))};
+        const int a = axis(rng), b = (a + 1) % 3;
+        Vec3 du, dv;
+        du[a] = 1;
+        dv[b] = 1;
+        const auto base = static_cast<std::uint32_t>(m.positions.size());
+        for (const Vec3& corner : {c, c + du, c + du + dv, c + dv})
+            m.positions.push_back(corner);
+        m.triangles.push_back({base, base + 1, base + 2});
+        m.triangles.push_back({base, base + 2, base + 3});
+    }
+    Scene s;
+    s.objects.push_back(std::move(m));
+    const World world(s);
+    const Bvh4& bvh = world.data().bvh;
+    ASSERT_GE(bvh.nodes().size(), kPacketMinNodes);
+    const Vec3 directions[] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},  {0, -1, 0}, {0, 0, 1},
+                               {0, 0, -1}, {1, 1, 0},  {1, -1, 1}, {-1, 1, 1}, {0, -1, -1}};
+    std::uniform_int_distribution<std::size_t> pick(0, std::size(directions) - 1);
+    struct Recorder {
+        std::vector<std::uint32_t> leaves;
+        bool done() const { return false; }
+        void visit_leaf(std::uint32_t first, std::uint32_t count) {
+            leaves.push_back(first << 4 | count);
+        }
+    };
+    std::size_t visits = 0;
+    for (int packet = 0; packet < 200; ++packet) {
+        const int count = 1 + packet % kPacketSize;
+        Ray rays[kPacketSize];
+        double tmax[kPacketSize];
+        Recorder recorders[kPacketSize];
+        Recorder* search[kPacketSize];
+        for (int i = 0; i < count; ++i) {
+            rays[i] = {Vec3{double(cell(rng)), double(cell(rng)), double(cell(rng))},
+                       normalize(directions[pick(rng)])};
+            tmax[i] = i % 2 == 0 ? kInf : 3.0;
+            search[i] = &recorders[i];
+        }
+        if (avx) {
+            traverse_packet_any_avx(bvh, rays, tmax, search, count);
+        } else {
+            traverse_packet_any_with<PacketBoxTests>(bvh, rays, tmax, search, count);
+        }
+        for (int i = 0; i < count; ++i) {
+            std::vector<std::uint32_t> alone;
+            traverse_any(bvh, rays[i], tmax[i], [&](std::uint32_t first, std::uint32_t n) {
+                alone.push_back(first << 4 | n);
+                return false;
+            });
+            ASSERT_EQ(recorders[i].leaves, alone) << "packet " << packet << " ray " << i;
+            visits += alone.size();
+        }
+    }
+    EXPECT_GT(visits, 3000);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bvh, PacketWalk, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "Avx" : "Sse"; });
 
 TEST(Bvh, EmptySceneHasNoHits) {
     const World world(Scene{});
