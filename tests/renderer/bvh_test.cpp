@@ -263,29 +263,63 @@ TEST(Bvh, ClosestHitEqualsBruteForce) {
 
 // traverse_packet_any() against traverse_any() ray by ray: each ray must be offered the very
 // same leaves in the very same order, also when it stops early (after `stop` of them) while
-// the others go on. Packets: the shadow rays of neighbouring points toward one light, rays
-// from one point, and rays from anywhere to anywhere (whose pairs of rays, in the AVX tests,
-// face the boxes from different sides). For both box tests, SSE and AVX, whichever the
-// processor would get.
-class PacketWalk : public ::testing::TestWithParam<bool> {};
+// the others go on. For both box tests, SSE and AVX, whichever the processor would get.
+class PacketWalk : public ::testing::TestWithParam<bool> {
+  protected:
+    static constexpr std::size_t kNever = std::size_t{1} << 30;
 
-TEST_P(PacketWalk, ShowsEachRayTheLeavesOfItsOwnWalk) {
-    const bool avx = GetParam();
-    if (avx && !cpu_has_avx()) GTEST_SKIP() << "this processor has no AVX";
-    std::mt19937_64 rng(77);
-    Scene s;
-    s.objects.push_back(soup(3000, rng));
-    const World world(s);
-    const Bvh4& bvh = world.data().bvh;
-    ASSERT_GE(bvh.nodes().size(), kPacketMinNodes);
+    // A search that records the leaves it is shown, and stops after `stop` of them.
     struct Recorder {
-        std::size_t stop;
+        std::size_t stop = kNever;
         std::vector<std::uint32_t> leaves;
         bool done() const { return leaves.size() >= stop; }
         void visit_leaf(std::uint32_t first, std::uint32_t count) {
             leaves.push_back(first << 4 | count);
         }
     };
+
+    void SetUp() override {
+        if (GetParam() && !cpu_has_avx()) GTEST_SKIP() << "this processor has no AVX";
+    }
+
+    // The packet walk under test; then the leaves of each ray's walk alone, which must be
+    // the ones it was shown. Returns the number of leaves the rays were shown.
+    std::size_t walk_and_compare(const Bvh4& bvh, const Ray* rays, const double* tmax,
+                                 Recorder* recorders, int count) const {
+        Recorder* search[kPacketSize];
+        for (int i = 0; i < count; ++i)
+            search[i] = &recorders[i];
+        if (GetParam()) {
+            traverse_packet_any_avx(bvh, rays, tmax, search, count);
+        } else {
+            traverse_packet_any_with<PacketBoxTests>(bvh, rays, tmax, search, count);
+        }
+        std::size_t visits = 0;
+        for (int i = 0; i < count; ++i) {
+            std::vector<std::uint32_t> alone;
+            if (recorders[i].stop > 0) {
+                traverse_any(bvh, rays[i], tmax[i], [&](std::uint32_t first, std::uint32_t n) {
+                    alone.push_back(first << 4 | n);
+                    return alone.size() >= recorders[i].stop;
+                });
+            }
+            EXPECT_EQ(recorders[i].leaves, alone) << "ray " << i;
+            visits += alone.size();
+        }
+        return visits;
+    }
+};
+
+// Packets: the shadow rays of neighbouring points toward one light, rays from one point, and
+// rays from anywhere to anywhere (whose pairs of rays, in the AVX tests, face the boxes from
+// different sides).
+TEST_P(PacketWalk, ShowsEachRayTheLeavesOfItsOwnWalk) {
+    std::mt19937_64 rng(77);
+    Scene s;
+    s.objects.push_back(soup(3000, rng));
+    const World world(s);
+    const Bvh4& bvh = world.data().bvh;
+    ASSERT_GE(bvh.nodes().size(), kPacketMinNodes);
     std::uniform_real_distribution<double> u(-1, 1);
     std::uniform_int_distribution<std::size_t> stop_after(0, 6);
     std::size_t visits = 0, stopped = 0;
@@ -296,7 +330,6 @@ TEST_P(PacketWalk, ShowsEachRayTheLeavesOfItsOwnWalk) {
         Ray rays[kPacketSize];
         double tmax[kPacketSize];
         Recorder recorders[kPacketSize];
-        Recorder* search[kPacketSize];
         for (int i = 0; i < count; ++i) {
             Vec3 from = spot + Vec3{u(rng), u(rng), u(rng)} * 0.2, to = light;
             if (packet % 3 == 1) from = spot;
@@ -304,26 +337,13 @@ TEST_P(PacketWalk, ShowsEachRayTheLeavesOfItsOwnWalk) {
             rays[i] = {from, normalize(to - from)};
             tmax[i] = i % 4 == 0 ? kInf : length(to - from);
             // Most rays see every leaf on their way; some stop early, one at the outset.
-            recorders[i].stop = i % 3 == 0 ? stop_after(rng) : std::size_t{1} << 30;
-            search[i] = &recorders[i];
+            if (i % 3 == 0) recorders[i].stop = stop_after(rng);
         }
-        if (avx) {
-            traverse_packet_any_avx(bvh, rays, tmax, search, count);
-        } else {
-            traverse_packet_any_with<PacketBoxTests>(bvh, rays, tmax, search, count);
-        }
+        SCOPED_TRACE("packet " + std::to_string(packet));
+        visits += walk_and_compare(bvh, rays, tmax, recorders, count);
         for (int i = 0; i < count; ++i) {
-            std::vector<std::uint32_t> alone;
-            if (recorders[i].stop > 0) {
-                traverse_any(bvh, rays[i], tmax[i], [&](std::uint32_t first, std::uint32_t n) {
-                    alone.push_back(first << 4 | n);
-                    return alone.size() >= recorders[i].stop;
-                });
-            }
-            ASSERT_EQ(recorders[i].leaves, alone) << "packet " << packet << " ray " << i;
-            visits += alone.size();
-            stopped += recorders[i].stop < (std::size_t{1} << 30) && !alone.empty() &&
-                       alone.size() == recorders[i].stop;
+            stopped += recorders[i].stop < kNever && recorders[i].stop > 0 &&
+                       recorders[i].leaves.size() == recorders[i].stop;
         }
     }
     EXPECT_GT(visits, 10000);  // many leaves on the way, and
@@ -334,8 +354,6 @@ TEST_P(PacketWalk, ShowsEachRayTheLeavesOfItsOwnWalk) {
 // along the axes from points on those faces (0 times an infinite reciprocal, NaN) or along
 // lattice diagonals (entry and exit distances equal at edges and corners).
 TEST_P(PacketWalk, AgreesAlongTheAxesAndOnTheFaces) {
-    const bool avx = GetParam();
-    if (avx && !cpu_has_avx()) GTEST_SKIP() << "this processor has no AVX";
     std::mt19937_64 rng(5);
     std::uniform_int_distribution<int> cell(-6, 5), axis(0, 2);
     Mesh m;
@@ -359,40 +377,19 @@ TEST_P(PacketWalk, AgreesAlongTheAxesAndOnTheFaces) {
     const Vec3 directions[] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},  {0, -1, 0}, {0, 0, 1},
                                {0, 0, -1}, {1, 1, 0},  {1, -1, 1}, {-1, 1, 1}, {0, -1, -1}};
     std::uniform_int_distribution<std::size_t> pick(0, std::size(directions) - 1);
-    struct Recorder {
-        std::vector<std::uint32_t> leaves;
-        bool done() const { return false; }
-        void visit_leaf(std::uint32_t first, std::uint32_t count) {
-            leaves.push_back(first << 4 | count);
-        }
-    };
     std::size_t visits = 0;
     for (int packet = 0; packet < 200; ++packet) {
         const int count = 1 + packet % kPacketSize;
         Ray rays[kPacketSize];
         double tmax[kPacketSize];
         Recorder recorders[kPacketSize];
-        Recorder* search[kPacketSize];
         for (int i = 0; i < count; ++i) {
             rays[i] = {Vec3{double(cell(rng)), double(cell(rng)), double(cell(rng))},
                        normalize(directions[pick(rng)])};
             tmax[i] = i % 2 == 0 ? kInf : 3.0;
-            search[i] = &recorders[i];
         }
-        if (avx) {
-            traverse_packet_any_avx(bvh, rays, tmax, search, count);
-        } else {
-            traverse_packet_any_with<PacketBoxTests>(bvh, rays, tmax, search, count);
-        }
-        for (int i = 0; i < count; ++i) {
-            std::vector<std::uint32_t> alone;
-            traverse_any(bvh, rays[i], tmax[i], [&](std::uint32_t first, std::uint32_t n) {
-                alone.push_back(first << 4 | n);
-                return false;
-            });
-            ASSERT_EQ(recorders[i].leaves, alone) << "packet " << packet << " ray " << i;
-            visits += alone.size();
-        }
+        SCOPED_TRACE("packet " + std::to_string(packet));
+        visits += walk_and_compare(bvh, rays, tmax, recorders, count);
     }
     EXPECT_GT(visits, 3000);
 }
