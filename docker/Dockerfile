@@ -14,7 +14,7 @@ FROM ${BASE} AS builder
 RUN apt-get update -q \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
         g++ cmake ninja-build pkg-config python3 \
-        nlohmann-json3-dev libboost-dev libstb-dev libdeflate-dev libgtest-dev libcpp-httplib-dev \
+        nlohmann-json3-dev libboost-dev libstb-dev zlib1g-dev libgtest-dev libcpp-httplib-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -37,10 +37,11 @@ STOPSIGNAL SIGQUIT
 CMD ["nginx", "-g", "daemon off;"]
 
 FROM ${BASE} AS runtime
-# The server's and client's shared libraries (cpp-httplib brings OpenSSL, zlib, brotli).
+# The server's and client's shared libraries (cpp-httplib brings OpenSSL, brotli and zlib,
+# which the PNG encoder uses too).
 RUN apt-get update -q \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-        libcpp-httplib0.11 libdeflate0 \
+        libcpp-httplib0.11 zlib1g \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --user-group --no-create-home --home-dir /nonexistent \
         --shell /usr/sbin/nologin tessera
