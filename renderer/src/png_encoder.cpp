@@ -9,7 +9,6 @@
 #include <new>
 #include <optional>
 #include <stdexcept>
-#include <string>
 #include <system_error>
 #include <thread>
 

@@ -240,18 +240,12 @@ class PacketBoxTests {
 class PacketBoxTestsAvx {
   public:
     [[gnu::target("avx")]] PacketBoxTestsAvx(const Ray* rays, const double* tmax, int count) {
-        BoxRay one[kPacketSize];
-        __m128 limit[kPacketSize];
-        for (int i = 0; i < count; ++i) {
-            one[i] = BoxRay(rays[i]);
-            limit[i] = _mm_set1_ps(float_up(tmax[i]));
-        }
-        if (count % 2 == 1) {  // the odd ray's partner: never active, its bits are masked off
-            one[count] = one[count - 1];
-            limit[count] = limit[count - 1];
-        }
         for (int p = 0; p < (count + 1) / 2; ++p) {
-            const BoxRay &a = one[2 * p], &b = one[2 * p + 1];
+            // An odd count's last ray is its own partner: the partner is never active, and
+            // its bits are masked off.
+            const int i = 2 * p, j = std::min(i + 1, count - 1);
+            const BoxRay a(rays[i]);
+            const BoxRay b = j > i ? BoxRay(rays[j]) : a;
             Pair& pair = pairs_[p];
             for (int k = 0; k < 3; ++k) {
                 pair.near_origin[k] = _mm256_set_m128(b.near_origin[k], a.near_origin[k]);
@@ -261,7 +255,8 @@ class PacketBoxTestsAvx {
                 pair.near_is_lo[k][0] = a.near_is_lo[k];
                 pair.near_is_lo[k][1] = b.near_is_lo[k];
             }
-            pair.limit = _mm256_set_m128(limit[2 * p + 1], limit[2 * p]);
+            pair.limit =
+                _mm256_set_m128(_mm_set1_ps(float_up(tmax[j])), _mm_set1_ps(float_up(tmax[i])));
         }
     }
 

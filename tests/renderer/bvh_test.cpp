@@ -395,7 +395,7 @@ TEST_P(PacketWalk, AgreesAlongTheAxesAndOnTheFaces) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Bvh, PacketWalk, ::testing::Values(false, true),
-                         [](const auto& info) { return info.param ? "Avx" : "Sse"; });
+                         [](const auto& p) { return p.param ? "Avx" : "Sse"; });
 
 TEST(Bvh, EmptySceneHasNoHits) {
     const World world(Scene{});
