@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include "portable_math.h"
@@ -45,6 +46,17 @@ TEST(PortableMath, PowOverTheHighlightRange) {
         const double bound = 1e-15 * (1 + y * std::max(std::fabs(std::log(x)), std::log(2.0)));
         ASSERT_LT(relative_error(portable_pow(x, y), want), bound) << x << "^" << y;
     }
+    // Whole exponents go by repeated squaring: below n ulps of error.
+    for (int i = 0; i < 100000; ++i) {
+        const double x = base(rng);
+        const auto n = static_cast<std::uint32_t>(1 + rng() % (i % 2 ? 1000 : 65536));
+        const double want = std::pow(x, n);
+        if (want < 1e-300) continue;
+        ASSERT_LT(relative_error(portable_pow(x, n), want), (n + 2) * 2.3e-16) << x << "^" << n;
+    }
+    EXPECT_EQ(portable_pow(0.5, 3), 0.125);
+    EXPECT_EQ(portable_pow(3, 4), 81.0);
+    EXPECT_EQ(portable_pow(2, 1000), 0x1p1000);
     EXPECT_EQ(portable_pow(0, 32), 0.0);
     EXPECT_EQ(portable_pow(1, 32), 1.0);
     EXPECT_EQ(portable_pow(0.5, 0), 1.0);
