@@ -17,6 +17,14 @@ set(TESSERA_SANITIZER "" CACHE STRING
     "Sanitizers to build with: address (AddressSanitizer and UndefinedBehaviorSanitizer), thread (ThreadSanitizer), or none")
 set_property(CACHE TESSERA_SANITIZER PROPERTY STRINGS "" address thread)
 option(TESSERA_FUZZ "Build the fuzz targets as libFuzzer programs (clang only; preset fuzz)" OFF)
+# Profile-guided optimisation of the renderer (GCC): scripts/build-release.sh builds it with
+# `generate` (preset pgo-train), renders the example scenes with it, and builds the release
+# preset with `use` and that profile.
+set(TESSERA_PGO "" CACHE STRING
+    "Profile-guided optimisation of the renderer: generate (instrument it), use (optimise it with the profile in TESSERA_PGO_DIR), or none")
+set_property(CACHE TESSERA_PGO PROPERTY STRINGS "" generate use)
+set(TESSERA_PGO_DIR "${CMAKE_SOURCE_DIR}/build/pgo-profile" CACHE PATH
+    "Where TESSERA_PGO=generate writes the profile and TESSERA_PGO=use reads it")
 
 # Warnings, gathered in one target that every target links PRIVATE.
 add_library(tessera_warnings INTERFACE)

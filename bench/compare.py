@@ -60,8 +60,8 @@ def ensure_peers(notes):
 
 
 def build():
-    run(["cmake", "--preset", "release"], cwd=ROOT)
-    run(["cmake", "--build", "--preset", "release", "--target", "render_bench", "tessera"]
+    # The release build as users get it: with the renderer's profile (scripts/build-release.sh).
+    run([os.path.join(ROOT, "scripts", "build-release.sh"), "--", "render_bench", "tessera"]
         + (["embree_bench"] if os.path.exists("/usr/include/embree3/rtcore.h") else []), cwd=ROOT)
 
 

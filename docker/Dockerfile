@@ -20,9 +20,9 @@ WORKDIR /src
 COPY . .
 # Every test that needs nothing from outside the image: not the browser test (chromium), the
 # nginx test, nor the one that reads docker/ with PyYAML; the README's test command runs
-# those on the host. The benchmarks are not built here (the image does not ship them).
-RUN cmake --preset release -DTESSERA_BUILD_BENCH=OFF \
- && cmake --build --preset release \
+# those on the host. The benchmarks are not built here (the image does not ship them). The
+# release build is made with the renderer's profile, as on the host (scripts/build-release.sh).
+RUN scripts/build-release.sh -DTESSERA_BUILD_BENCH=OFF \
  && ctest --preset release -j"$(nproc)" -E '^(e2e_browser|distributed_nginx|docker_files)$' \
  && cmake --install build/release --prefix /opt/tessera --strip
 

@@ -36,3 +36,31 @@ target_link_libraries(tessera_renderer
             tessera_warnings tessera_fp)
 # Determinism holds for consumers too: inline code from the public headers is compiled by them.
 target_compile_options(tessera_renderer INTERFACE -ffp-contract=off)
+
+# Profile-guided optimisation (TESSERA_PGO, scripts/build-release.sh). The profile's files are
+# named after the objects' paths below the build directory, so that one build (pgo-train)
+# writes them and another (release) reads them. The profile changes where the compiler puts
+# branches and what it inlines, never what the arithmetic is (-ffp-contract=off and no
+# fast-math hold either way); the script checks that both builds draw the same bytes.
+if(TESSERA_PGO STREQUAL "generate")
+    target_compile_options(tessera_renderer PRIVATE
+        -fprofile-generate=${TESSERA_PGO_DIR} -fprofile-prefix-path=${CMAKE_BINARY_DIR}
+        -fprofile-update=single)
+    target_link_options(tessera_renderer INTERFACE -fprofile-generate=${TESSERA_PGO_DIR})
+elseif(TESSERA_PGO STREQUAL "use")
+    set(stamp ${TESSERA_PGO_DIR}/trained.stamp)
+    if(NOT EXISTS ${stamp})
+        message(FATAL_ERROR "TESSERA_PGO=use: no profile in ${TESSERA_PGO_DIR} (scripts/build-release.sh makes it)")
+    endif()
+    # Code the training never ran keeps its ordinary optimisation (partial training), and a
+    # source edited since the profile was made is compiled without the profile of what changed
+    # (no coverage-mismatch error); a new profile (its stamp) recompiles the library.
+    target_compile_options(tessera_renderer PRIVATE
+        -fprofile-use=${TESSERA_PGO_DIR} -fprofile-prefix-path=${CMAKE_BINARY_DIR}
+        -fprofile-partial-training -Wno-missing-profile -Wno-coverage-mismatch)
+    get_target_property(renderer_sources tessera_renderer SOURCES)
+    set_source_files_properties(${renderer_sources} TARGET_DIRECTORY tessera_renderer
+                                PROPERTIES OBJECT_DEPENDS ${stamp})
+elseif(NOT TESSERA_PGO STREQUAL "")
+    message(FATAL_ERROR "TESSERA_PGO: ${TESSERA_PGO} is not generate, use or empty")
+endif()

@@ -5,7 +5,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-for preset in release asan tsan; do
+# Release is built with the renderer's profile (scripts/build-release.sh), as run.sh builds it.
+echo "== release"
+scripts/build-release.sh -DTESSERA_BUILD_TESTS=ON
+ctest --preset release -j2
+for preset in asan tsan; do
     echo "== $preset"
     cmake --preset "$preset" -DTESSERA_BUILD_TESTS=ON
     cmake --build --preset "$preset"
