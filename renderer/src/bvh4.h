@@ -85,15 +85,52 @@ struct BoxRay {
                      _mm_div_ps(_mm_set1_ps(1.0f), _mm_set_ps(1.0f, static_cast<float>(r.dir.z),
                                                               static_cast<float>(r.dir.y),
                                                               static_cast<float>(r.dir.x))));
+        alignas(16) float down[4], up[4];
+        round_outward(r.origin, down, up);
         for (int a = 0; a < 3; ++a) {
-            const float down = float_down(r.origin[a]), up = float_up(r.origin[a]);
             const float inv = inv_d[a];
             near_is_lo[a] = !(inv < 0);
-            near_origin[a] = _mm_set1_ps(near_is_lo[a] ? up : down);
-            far_origin[a] = _mm_set1_ps(near_is_lo[a] ? down : up);
+            near_origin[a] = _mm_set1_ps(near_is_lo[a] ? up[a] : down[a]);
+            far_origin[a] = _mm_set1_ps(near_is_lo[a] ? down[a] : up[a]);
             inv_near[a] = _mm_set1_ps(inv * kShrink);
             inv_far[a] = _mm_set1_ps(inv * kGrow);
         }
+    }
+
+    // float_down() and float_up() of the three coordinates of `p` into down[0..2] and
+    // up[0..2], the same bits, four lanes at a time and without a branch: every ray that
+    // walks the tree starts here, and the scalar forms' branches were a sixth of a reflection
+    // ray's walk on a small scene.
+    static void round_outward(const Vec3& p, float* down, float* up) {
+        const __m128d xy = _mm_set_pd(p.y, p.x), zz = _mm_set_pd(0.0, p.z);
+        const __m128 f = _mm_movelh_ps(_mm_cvtpd_ps(xy), _mm_cvtpd_ps(zz));  // nearest
+        const __m128d back_xy = _mm_cvtps_pd(f), back_zz = _mm_cvtps_pd(_mm_movehl_ps(f, f));
+        // Per lane: the float rounded above the double (its float below is `down`), or below
+        // it (its float above is `up`). The doubles' masks, packed to four 32-bit lanes.
+        const __m128 above =
+            _mm_shuffle_ps(_mm_castpd_ps(_mm_cmpgt_pd(back_xy, xy)),
+                           _mm_castpd_ps(_mm_cmpgt_pd(back_zz, zz)), _MM_SHUFFLE(2, 0, 2, 0));
+        const __m128 below =
+            _mm_shuffle_ps(_mm_castpd_ps(_mm_cmplt_pd(back_xy, xy)),
+                           _mm_castpd_ps(_mm_cmplt_pd(back_zz, zz)), _MM_SHUFFLE(2, 0, 2, 0));
+        const __m128 sign = _mm_set1_ps(-0.0f);
+        const __m128 next_down = _mm_xor_ps(next_up4(_mm_xor_ps(f, sign)), sign);
+        _mm_store_ps(down, _mm_or_ps(_mm_and_ps(above, next_down), _mm_andnot_ps(above, f)));
+        _mm_store_ps(up, _mm_or_ps(_mm_and_ps(below, next_up4(f)), _mm_andnot_ps(below, f)));
+    }
+
+    // next_up() of four floats: the bit pattern one step away from zero for a positive
+    // value, toward it for a negative one, and the smallest subnormal for either zero.
+    static __m128 next_up4(__m128 f) {
+        const __m128i bits = _mm_castps_si128(f);
+        const __m128i positive = _mm_castps_si128(_mm_cmpgt_ps(f, _mm_setzero_ps()));
+        // +1 where positive, -1 elsewhere.
+        const __m128i step =
+            _mm_sub_epi32(_mm_and_si128(positive, _mm_set1_epi32(2)), _mm_set1_epi32(1));
+        const __m128i zero = _mm_castps_si128(_mm_cmpeq_ps(f, _mm_setzero_ps()));
+        const __m128i stepped = _mm_add_epi32(bits, step);
+        return _mm_castsi128_ps(
+            _mm_or_si128(_mm_and_si128(zero, _mm_set1_epi32(1)), _mm_andnot_si128(zero, stepped)));
     }
 };
 

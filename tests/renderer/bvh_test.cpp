@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "bvh.h"
 #include "bvh4.h"
@@ -396,6 +398,43 @@ TEST_P(PacketWalk, AgreesAlongTheAxesAndOnTheFaces) {
 
 INSTANTIATE_TEST_SUITE_P(Bvh, PacketWalk, ::testing::Values(false, true),
                          [](const auto& p) { return p.param ? "Avx" : "Sse"; });
+
+// A ray's origin rounded outward to floats, four lanes at a time, is float_down() and
+// float_up() bit for bit: at zero of either sign, at floats exactly, past the float range,
+// and at random doubles of every magnitude and sign.
+TEST(BoxRay, RoundsOutwardAsFloatDownAndUp) {
+    std::vector<double> values{0.0,
+                               -0.0,
+                               1.0,
+                               -1.0,
+                               0.1,
+                               -0.1,
+                               1e-45,
+                               -1e-45,
+                               1e-50,
+                               -1e-50,
+                               3.4028234663852886e38,
+                               1e39,
+                               -1e39,
+                               std::numeric_limits<double>::infinity(),
+                               -std::numeric_limits<double>::infinity(),
+                               static_cast<double>(std::numeric_limits<float>::denorm_min())};
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> mantissa(-1, 1);
+    std::uniform_int_distribution<int> exponent(-160, 140);
+    for (int i = 0; i < 30000; ++i)
+        values.push_back(std::ldexp(mantissa(rng), exponent(rng)));
+    const auto bits = [](float f) { return std::bit_cast<std::uint32_t>(f); };
+    for (std::size_t i = 0; i + 2 < values.size(); ++i) {
+        const Vec3 p{values[i], values[i + 1], values[i + 2]};
+        alignas(16) float down[4], up[4];
+        BoxRay::round_outward(p, down, up);
+        for (int a = 0; a < 3; ++a) {
+            ASSERT_EQ(bits(down[a]), bits(float_down(p[a]))) << p[a];
+            ASSERT_EQ(bits(up[a]), bits(float_up(p[a]))) << p[a];
+        }
+    }
+}
 
 TEST(Bvh, EmptySceneHasNoHits) {
     const World world(Scene{});
