@@ -9,10 +9,10 @@
 // occlusion) before any time is reported, so that a faster wrong answer cannot win.
 //
 // Timed: Tessera as its renderer traces these rays, camera rays as one packet per 4x4 pixel
-// block (closest_hits) and each block's shadow rays as one packet (occluded, where
-// block_shadow_packets_pay); Embree's rtcIntersect1 and rtcOccluded1 (single rays, the
-// target's peer), and rtcIntersect16 / rtcOccluded16 on packets of 16.
-// Build time is each library's own (Tessera: World from the Scene; Embree: rtcCommitScene
+// block (closest_hits) and each block's shadow rays as one packet (transmittance, with the
+// blocker hint a render worker keeps, where block_shadow_packets_pay); Embree's rtcIntersect1 and
+// rtcOccluded1 (single rays, the target's peer), and rtcIntersect16 / rtcOccluded16 on packets
+// of 16. Build time is each library's own (Tessera: World from the Scene; Embree: rtcCommitScene
 // with RTC_BUILD_QUALITY_HIGH, and the default quality for reference). Memory: Tessera's BVH
 // nodes, references and triangles as stored for tracing; Embree's bytes from its memory
 // monitor callback. This program is the only one that links Embree.
@@ -274,6 +274,24 @@ int main(int argc, char** argv) {
 
     const RaySet rays = make_rays(world, o);
     const std::size_t np = rays.primary.size(), ns = rays.shadow.size();
+    const tessera::detail::WorldData& wd = world.data();
+    // Block k's shadow rays as the renderer traces them (Tracer::shade_camera and
+    // shadow_factors): transmittance, with the blocker hint of the thread, of the block's
+    // rays toward the light as one packet where block_shadow_packets_pay(), a lone ray and
+    // otherwise each ray alone. The factors go to out[0 .. count - 1].
+    const bool shadow_packets = tessera::detail::block_shadow_packets_pay(wd);
+    const auto shadow_block = [&](std::size_t k, tessera::detail::BlockerHint& hint,
+                                  tessera::Color* out) {
+        const std::size_t first = rays.shadow_block[k], end = rays.shadow_block[k + 1];
+        if (shadow_packets && end - first > 1) {
+            tessera::detail::transmittance(wd, &rays.shadow[first], &rays.shadow_tmax[first],
+                                           static_cast<int>(end - first), hint, out);
+        } else {
+            for (std::size_t i = first; i < end; ++i)
+                out[i - first] =
+                    tessera::detail::transmittance(wd, rays.shadow[i], rays.shadow_tmax[i], hint);
+        }
+    };
 
     // Answers first: hit or miss and distance for primary rays, occlusion for shadow rays.
     std::vector<float> tessera_t(np, -1), embree_t(np, -1);
@@ -290,9 +308,18 @@ int main(int argc, char** argv) {
         rtcIntersect1(embree.scene, &ctx, &rh);
         if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) embree_t[i] = rh.ray.tfar;
     }
+    {
+        // Tessera's answers from the very code that is timed below (tessera_shadow).
+        tessera::detail::BlockerHint hint;
+        tessera::Color out[tessera::detail::kPacketSize];
+        for (std::size_t k = 0; k + 1 < rays.shadow_block.size(); ++k) {
+            const std::size_t first = rays.shadow_block[k];
+            shadow_block(k, hint, out);
+            for (std::size_t i = first; i < rays.shadow_block[k + 1]; ++i)
+                tessera_occ[i] = max_component(out[i - first]) <= 0;
+        }
+    }
     for (std::size_t i = 0; i < ns; ++i) {
-        tessera_occ[i] =
-            tessera::detail::occluded(world.data(), rays.shadow[i], rays.shadow_tmax[i]);
         RTCRay r;
         to_embree(rays.shadow[i], rays.shadow_tmax[i], r, kEmbreeShadowTnear);
         rtcOccluded1(embree.scene, &ctx, &r);
@@ -334,7 +361,6 @@ int main(int argc, char** argv) {
                      "embree_bytes_per_tri,peak_rss_mb,hit_mismatch,occlusion_mismatch\n");
     }
     // The six workloads, each a function of a range of rays.
-    const tessera::detail::WorldData& wd = world.data();
     // Primary rays as the renderer traces them: 4x4 pixel blocks as packets.
     auto tessera_primary = [&](std::size_t b, std::size_t e) {
         tessera::detail::Hit packet_hits[16];
@@ -345,22 +371,13 @@ int main(int argc, char** argv) {
                                           packet_hits, found);
         }
     };
-    // Shadow rays as the renderer traces them: a block's toward the light as one packet
-    // where block_shadow_packets_pay() (a single ray alone), else one by one. Both run over
-    // the blocks b .. e - 1.
-    const bool shadow_packets = tessera::detail::block_shadow_packets_pay(wd);
+    // Shadow rays as the renderer traces them (blocks b .. e - 1, the answers in
+    // shadow_block above).
     auto tessera_shadow = [&](std::size_t b, std::size_t e) {
-        bool out[tessera::detail::kPacketSize];
-        for (std::size_t k = b; k < e; ++k) {
-            const std::size_t first = rays.shadow_block[k], end = rays.shadow_block[k + 1];
-            if (shadow_packets && end - first > 1) {
-                tessera::detail::occluded(wd, &rays.shadow[first], &rays.shadow_tmax[first],
-                                          static_cast<int>(end - first), out);
-            } else {
-                for (std::size_t i = first; i < end; ++i)
-                    tessera::detail::occluded(wd, rays.shadow[i], rays.shadow_tmax[i]);
-            }
-        }
+        tessera::Color out[tessera::detail::kPacketSize];
+        tessera::detail::BlockerHint hint;  // per thread, as each render worker keeps one
+        for (std::size_t k = b; k < e; ++k)
+            shadow_block(k, hint, out);
     };
     auto embree1_primary = [&](std::size_t b, std::size_t e) {
         RTCIntersectContext c;

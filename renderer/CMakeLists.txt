@@ -45,7 +45,7 @@ target_compile_options(tessera_renderer INTERFACE -ffp-contract=off)
 if(TESSERA_PGO STREQUAL "generate")
     target_compile_options(tessera_renderer PRIVATE
         -fprofile-generate=${TESSERA_PGO_DIR} -fprofile-prefix-path=${CMAKE_BINARY_DIR}
-        -fprofile-update=single)
+        -fprofile-update=atomic)  # the BVH build runs on several threads, even in training
     target_link_options(tessera_renderer INTERFACE -fprofile-generate=${TESSERA_PGO_DIR})
 elseif(TESSERA_PGO STREQUAL "use")
     set(stamp ${TESSERA_PGO_DIR}/trained.stamp)

@@ -3,9 +3,11 @@
 #
 #   scripts/build-release.sh [CONFIGURE_ARGUMENT...] [-- TARGET...]
 #
-# 1. The pgo-train preset (build/pgo-train) builds the `tessera` client with the renderer
-#    instrumented, and renders every example scene with it on one thread (scenes/*.json, and
-#    the SPD scenes under --spd): those renders are the profile (build/pgo-profile).
+# 1. The pgo-train preset (build/pgo-train) builds the `tessera` client and `render_bench`
+#    with the renderer instrumented, and renders with them on one thread every example scene
+#    (scenes/*.json, and the SPD scenes under --spd) and a terrain of 200k triangles (the
+#    packets of large meshes, which no example scene has): those renders are the profile
+#    (build/pgo-profile).
 # 2. The release preset builds with that profile (TESSERA_PGO=use), and the arguments before
 #    `--` go to its configure step; the targets after `--` are built (all of them when none
 #    are named; `tessera` always).
@@ -30,7 +32,7 @@ profile=build/pgo-profile
 train=build/pgo-train
 # The instrumented renderer, and the profile it renders when it is newer than the profile.
 cmake --preset pgo-train -DTESSERA_PGO_DIR="$PWD/$profile" >/dev/null
-cmake --build --preset pgo-train --target tessera
+cmake --build --preset pgo-train --target tessera render_bench
 scenes=(scenes/*.json scenes/spd/*.nff)
 render_all() {  # render_all TESSERA OUT_DIR
     mkdir -p "$2"
@@ -40,10 +42,12 @@ render_all() {  # render_all TESSERA OUT_DIR
         "$1" render "$scene" -o "$2/$(basename "$scene").pfm" --threads 1 "${spd[@]}" >/dev/null
     done
 }
-if [ ! -e "$profile/trained.stamp" ] || [ "$train/client/tessera" -nt "$profile/trained.stamp" ]; then
-    echo "build-release: making the renderer's profile (${#scenes[@]} scenes, one thread)"
+if [ ! -e "$profile/trained.stamp" ] || [ "$train/client/tessera" -nt "$profile/trained.stamp" ] ||
+    [ "$train/bench/render_bench" -nt "$profile/trained.stamp" ]; then
+    echo "build-release: making the renderer's profile (${#scenes[@]} scenes and a terrain, one thread)"
     rm -rf "$profile" "$train/images"
     render_all "$train/client/tessera" "$train/images"
+    "$train/bench/render_bench" --size 960x540 --threads 1 --repeat 1 terrain:200000 >/dev/null
     touch "$profile/trained.stamp"
 fi
 
