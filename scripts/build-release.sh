@@ -14,7 +14,7 @@
 # 3. The release `tessera` renders the same scenes, and its images must be the training
 #    build's byte for byte: the profile may move branches and inlining, never the arithmetic.
 #
-# The profile is made again only when the instrumented build changed (about 10 s); whitted
+# The profile is made again only when the instrumented build changed (about 30 s); whitted
 # at 1920x1080 then traces about 8% faster than without it (README, "Speed").
 set -euo pipefail
 cd "$(dirname "$0")/.."
