@@ -40,7 +40,37 @@ void items_inside(const WorldData& w, const Face* faces, int n_faces, double gro
     }
 }
 
+// An item's box grown by kMargin of its coordinates' size.
+Aabb grown(const Aabb& box) {
+    const double g = kMargin * std::max(max_component(abs(box.lo)), max_component(abs(box.hi)));
+    return {box.lo - Vec3{g, g, g}, box.hi + Vec3{g, g, g}};
+}
+
 }  // namespace
+
+std::vector<std::uint64_t> item_neighbourhoods(const std::vector<Aabb>& item_bounds) {
+    std::vector<std::uint64_t> out(item_bounds.size(), 0);
+    for (std::size_t i = 0; i < item_bounds.size(); ++i) {
+        const Aabb a = grown(item_bounds[i]);
+        for (std::size_t j = 0; j < item_bounds.size(); ++j) {
+            const Aabb b = grown(item_bounds[j]);
+            // Apart on some axis only when one box ends before the other begins (NaN: touching).
+            bool apart = false;
+            for (int k = 0; k < 3; ++k)
+                apart = apart || a.hi[k] < b.lo[k] || b.hi[k] < a.lo[k];
+            if (!apart) out[i] |= std::uint64_t{1} << j;
+        }
+    }
+    return out;
+}
+
+bool in_item_box(const WorldData& w, std::uint32_t item, const Vec3& p) {
+    const Aabb box = grown(w.item_bounds[item]);
+    for (int k = 0; k < 3; ++k) {
+        if (!(p[k] >= box.lo[k] && p[k] <= box.hi[k])) return false;
+    }
+    return true;
+}
 
 bool items_toward_light(const WorldData& w, const Vec3& point, double slack,
                         const LightSource& light, ItemList& out) {

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "ray.h"
 #include "tessera/vec3.h"
@@ -55,5 +56,18 @@ bool items_toward_light(const WorldData& w, const Vec3& point, double slack,
 // item anywhere ahead: false where the world keeps no boxes, the origins differ, or the rays
 // spread too wide for one pyramid.
 bool items_along(const WorldData& w, const Ray* rays, int count, ItemList& out);
+
+// A ray that starts inside the box of item k and meets k at t meets nothing else before t
+// but items whose boxes touch k's: the stretch of the ray up to t lies in k's box (both ends
+// do, and a box is convex), and every hit an item's test reports lies in its box. So a ray
+// leaving a sphere inward (refracted into glass, reflected inside it) need test only the
+// sphere, its neighbours and the planes, once it is known to meet the sphere.
+//
+// Per item, the mask of the items whose boxes, each grown by kMargin of its coordinates'
+// size (on top of the tests' rounding, which the boxes hold already), touch its own, itself
+// included; none for no boxes.
+std::vector<std::uint64_t> item_neighbourhoods(const std::vector<Aabb>& item_bounds);
+// Whether `p` lies in the grown box of item `item` (the box the neighbourhoods were made of).
+bool in_item_box(const WorldData& w, std::uint32_t item, const Vec3& p);
 
 }  // namespace tessera::detail

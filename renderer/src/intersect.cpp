@@ -306,6 +306,24 @@ bool closest_hit(const WorldData& w, const Ray& ray, Hit& hit) {
     return search.found;
 }
 
+bool closest_hit_from_inside(const WorldData& w, const Ray& ray, std::uint32_t sphere_item,
+                             Hit& hit) {
+    // The ray must start in the sphere's box and meet the sphere (bundle_cull.h,
+    // item_neighbourhoods); then the planes, the sphere and its neighbours are all it can
+    // meet first.
+    double t;
+    if (!in_item_box(w, sphere_item, ray.origin) ||
+        !sphere_hit(w.spheres[w.items[sphere_item].index()], ray,
+                    std::numeric_limits<double>::infinity(), t)) {
+        return closest_hit(w, ray, hit);
+    }
+    ClosestSearch search(w, ray);
+    for (std::uint64_t mask = w.item_neighbours[sphere_item]; mask != 0; mask &= mask - 1)
+        search.visit_leaf(static_cast<std::uint32_t>(__builtin_ctzll(mask)), 1);
+    hit = search.hit;
+    return search.found;
+}
+
 void closest_hits(const WorldData& w, const Ray* rays, int count, Hit* hits, bool* found) {
     // Rays from one origin on a small world (a block's camera rays): the items of their
     // pyramid only.
@@ -410,6 +428,7 @@ Surface surface_at(const WorldData& w, const Ray& ray, const Hit& hit) {
             s.error = gamma(kErrorTerms) * (abs(radial) + abs(s.point));
             s.shading_normal = s.normal;
             s.material = w.sphere_material[i];
+            if (!w.sphere_item.empty()) s.sphere_item = w.sphere_item[i];
             break;
         }
         case PrimKind::polygon: {

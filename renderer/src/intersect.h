@@ -20,6 +20,13 @@ struct Hit {
 // The closest hit at t > 0 (the ray starts at an offset origin, never on a surface).
 bool closest_hit(const WorldData& world, const Ray& ray, Hit& hit);
 
+// closest_hit() for a ray that leaves the sphere of item `sphere_item` (Surface::sphere_item)
+// inward: the same answer, from the sphere, the items whose boxes touch its box and the
+// planes, where the ray starts in the sphere's box and meets the sphere (bundle_cull.h);
+// otherwise from the whole world.
+bool closest_hit_from_inside(const WorldData& world, const Ray& ray, std::uint32_t sphere_item,
+                             Hit& hit);
+
 // The closest hits of `count` (at most kPacketSize) rays, found[i] telling whether ray i hit
 // anything: the same answers as closest_hit() ray by ray. Coherent rays (a block of camera
 // rays) share the work of the upper tree; incoherent ones fall back to one ray at a time.

@@ -79,7 +79,9 @@ class Tracer {
     };
     [[gnu::always_inline]] Frame frame(const Ray& ray, const Surface& s) const;
 
-    Color trace(const Ray& ray, int depth, double weight, const SampleKey& key);
+    // Colour seen along a ray that leaves surface `from` (reflected or refracted).
+    Color trace(const Ray& ray, const Surface& from, int depth, double weight,
+                const SampleKey& key);
     Color shade(const Ray& ray, const Surface& surface, int depth, double weight,
                 const SampleKey& key);
     // `color` (ambient and direct light) plus the reflected and refracted rays' colours.

@@ -20,8 +20,12 @@ struct Surface {
     // 1 and 2 at the hit, from which terminator.h lifts the origin of shadow rays.
     std::uint32_t triangle = kNoSurfaceTriangle;
     double b1 = 0, b2 = 0;
+    // For a sphere of a world with item boxes: its index in WorldData::items, for the rays
+    // that leave it inward (closest_hit_from_inside).
+    std::uint32_t sphere_item = kNoSurfaceItem;
 
     static constexpr std::uint32_t kNoSurfaceTriangle = 0xffffffffu;
+    static constexpr std::uint32_t kNoSurfaceItem = 0xffffffffu;
 };
 
 // Origin for a ray that leaves the surface in direction `dir`: the point pushed along the

@@ -240,7 +240,10 @@ class WorldBuilder {
                 if (ref.kind() == PrimKind::triangle) {
                     leaf_triangles.push_back(i);
                 } else if (ref.kind() == PrimKind::sphere) {
-                    if (keep_bounds) d.item_bounds.push_back(boxes_[order[k]]);
+                    if (keep_bounds) {
+                        d.sphere_item.push_back(static_cast<std::uint32_t>(d.items.size()));
+                        d.item_bounds.push_back(boxes_[order[k]]);
+                    }
                     d.items.push_back(PrimRef::make(PrimKind::sphere, spheres.size()));
                     spheres.push_back(d.spheres[i]);
                     sphere_material.push_back(d.sphere_material[i]);
@@ -289,6 +292,7 @@ class WorldBuilder {
             return Bvh4::ItemRange{start, static_cast<std::uint32_t>(d.items.size()) - start};
         };
         d.bvh = Bvh4::collapse(bvh2, emit_leaf);
+        d.item_neighbours = item_neighbourhoods(d.item_bounds);
         d.spheres = std::move(spheres);
         d.sphere_material = std::move(sphere_material);
         d.polygons = std::move(polygons);

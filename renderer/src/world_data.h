@@ -85,6 +85,10 @@ struct WorldData {
     std::vector<Aabb> item_bounds;
     // Per light: a point light's light buffer where there are item boxes (light_buffer.h).
     std::vector<LightBuffer> light_buffers;
+    // Where there are item boxes: per item, the mask of the items whose boxes touch its box
+    // (itself included; bundle_cull.h, item_neighbourhoods), and per sphere its item.
+    std::vector<std::uint64_t> item_neighbours;
+    std::vector<std::uint32_t> sphere_item;
 
     WorldInfo info;
 };

@@ -54,6 +54,70 @@ TEST(BundleCull, LightCulledRaysFindExactlyWhatTheFullSearchFinds) {
     tally.expect_covered(1000);
 }
 
+// Rays that leave a sphere inward find, from the sphere, its box's neighbours and the planes,
+// exactly what the full search finds: in a glass sphere holding a smaller sphere, crossed by
+// a triangle and a polygon and cut by the floor, beside spheres and triangles that do not
+// touch it; and in every sphere of the cluttered scene. Origins inside, just inside the
+// surface (as offset_origin puts them) and in a sphere's box but outside it (the search then
+// takes the whole world).
+TEST(BundleCull, RaysFromInsideASphereFindExactlyWhatTheFullSearchFinds) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0, 1), s(-1, 1);
+    Scene crowded;
+    crowded.objects.push_back(Sphere{{0, 1, 0}, 1});
+    crowded.objects.push_back(Sphere{{0.3, 1.1, 0}, 0.3});
+    crowded.objects.push_back(
+        Triangle{{Vec3{-2, 0.5, -0.2}, Vec3{2, 0.6, -0.1}, Vec3{0, 1.9, 0.3}}});
+    crowded.objects.push_back(Polygon{
+        {Vec3{-0.8, 0.2, -2}, Vec3{-0.6, 0.2, 2}, Vec3{-0.6, 1.8, 2}, Vec3{-0.8, 1.8, -2}}});
+    crowded.objects.push_back(Plane{{0, 0.05, 0}, {0, 1, 0}});
+    for (int i = 0; i < 6; ++i)
+        crowded.objects.push_back(Sphere{{3.0 + i, 1, 2.0 * i - 5}, 0.5});
+    crowded.objects.push_back(Triangle{{Vec3{-5, 0, 4}, Vec3{5, 0, 4}, Vec3{0, 4, 4}}});
+    std::mt19937_64 scene_rng(7);
+    std::size_t compared = 0, by_neighbours = 0, neighbour_hits = 0;
+    for (const Scene& scene : {crowded, cluttered_scene(scene_rng)}) {
+        const World world(scene);
+        const WorldData& w = world.data();
+        ASSERT_EQ(w.sphere_item.size(), w.spheres.size());
+        for (std::size_t k = 0; k < w.spheres.size(); ++k) {
+            const std::uint32_t item = w.sphere_item[k];
+            const SphereShape& sphere = w.spheres[k];
+            for (int r = 0; r < 600; ++r) {
+                const Vec3 toward = normalize(Vec3{s(rng), s(rng), s(rng)});
+                // Deep inside; just inside the surface; far outside, aimed at the sphere
+                // (where others lie between); and in a corner of its box, outside it.
+                const double depth = r % 4 == 0   ? u(rng)
+                                     : r % 4 == 1 ? 1 - 1e-9 * u(rng)
+                                                  : 2.5 + 3 * u(rng);
+                const Vec3 corner{s(rng) < 0 ? -0.95 : 0.95, s(rng) < 0 ? -0.95 : 0.95,
+                                  s(rng) < 0 ? -0.95 : 0.95};
+                const Vec3 origin = r % 4 == 3 ? sphere.center + sphere.radius * corner
+                                               : sphere.center + depth * sphere.radius * toward;
+                const Vec3 dir = r % 4 == 2 ? normalize(sphere.center - origin)
+                                            : normalize(Vec3{s(rng), s(rng), s(rng)});
+                const Ray ray{origin, dir};
+                Hit full, inside;
+                const bool found_full = closest_hit(w, ray, full);
+                const bool found_inside = closest_hit_from_inside(w, ray, item, inside);
+                ASSERT_EQ(found_full, found_inside) << "sphere " << k << ", ray " << r;
+                if (!found_full) continue;
+                ASSERT_EQ(full.t, inside.t) << "sphere " << k << ", ray " << r;
+                ASSERT_EQ(full.prim.bits, inside.prim.bits) << "sphere " << k << ", ray " << r;
+                ++compared;
+                if (depth < 1 && in_item_box(w, item, ray.origin)) {
+                    ++by_neighbours;
+                    neighbour_hits += full.prim.bits != w.items[item].bits;
+                }
+            }
+        }
+    }
+    // The shortcut was taken, and found other items than the sphere itself.
+    EXPECT_GT(by_neighbours, 3000u);
+    EXPECT_GT(neighbour_hits, 100u);
+    EXPECT_GT(compared, 5000u);
+}
+
 TEST(BundleCull, LightRaysThatGrazeAnItemKeepIt) {
     // A sphere that the pyramid's face from the point to the light's edge x = 1 just
     // touches, and one just beyond it.
