@@ -91,7 +91,7 @@ class ClosestSearch {
         }
     }
 
-  private:
+    // A hit found outside the leaves (closest_hit_from_inside tests its sphere first).
     void offer(double t, PrimRef prim, double b1 = 0, double b2 = 0) {
         if (!before(t, prim, hit, found)) return;
         hit = {t, prim, 1 - b1 - b2, b1, b2};
@@ -99,6 +99,7 @@ class ClosestSearch {
         found = true;
     }
 
+  private:
     const WorldData& w_;
     LeafRay leaf_ray_;
 };
@@ -317,8 +318,12 @@ bool closest_hit_from_inside(const WorldData& w, const Ray& ray, std::uint32_t s
                     std::numeric_limits<double>::infinity(), t)) {
         return closest_hit(w, ray, hit);
     }
+    // The sphere's hit is the one its leaf test would offer; the other neighbours are tested.
     ClosestSearch search(w, ray);
-    for (std::uint64_t mask = w.item_neighbours[sphere_item]; mask != 0; mask &= mask - 1)
+    search.offer(t, w.items[sphere_item]);
+    const std::uint64_t others =
+        w.item_neighbours[sphere_item] & ~(std::uint64_t{1} << sphere_item);
+    for (std::uint64_t mask = others; mask != 0; mask &= mask - 1)
         search.visit_leaf(static_cast<std::uint32_t>(__builtin_ctzll(mask)), 1);
     hit = search.hit;
     return search.found;
