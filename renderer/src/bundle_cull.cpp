@@ -19,14 +19,18 @@ struct Face {
 // tenth of a millimetre on a scene of ten metres).
 constexpr double kMargin = 1e-5;
 
+// The size of a box's coordinates, which the margin is relative to.
+double coordinate_size(const Aabb& box) {
+    return std::max(max_component(abs(box.lo)), max_component(abs(box.hi)));
+}
+
 // Into `out`, the items whose boxes, grown by `grow` plus the margin (relative to `scale`
 // and to the box), are not wholly outside one of the faces.
 void items_inside(const WorldData& w, const Face* faces, int n_faces, double grow, double scale,
                   ItemList& out) {
     for (std::uint32_t i = 0; i < w.item_bounds.size(); ++i) {
         const Aabb& box = w.item_bounds[i];
-        const double box_grow = grow + kMargin * (scale + std::max(max_component(abs(box.lo)),
-                                                                   max_component(abs(box.hi))));
+        const double box_grow = grow + kMargin * (scale + coordinate_size(box));
         bool outside = false;
         for (int f = 0; f < n_faces && !outside; ++f) {
             const Vec3& n = faces[f].n;
@@ -42,18 +46,20 @@ void items_inside(const WorldData& w, const Face* faces, int n_faces, double gro
 
 // An item's box grown by kMargin of its coordinates' size.
 Aabb grown(const Aabb& box) {
-    const double g = kMargin * std::max(max_component(abs(box.lo)), max_component(abs(box.hi)));
+    const double g = kMargin * coordinate_size(box);
     return {box.lo - Vec3{g, g, g}, box.hi + Vec3{g, g, g}};
 }
 
 }  // namespace
 
 std::vector<std::uint64_t> item_neighbourhoods(const std::vector<Aabb>& item_bounds) {
-    std::vector<std::uint64_t> out(item_bounds.size(), 0);
-    for (std::size_t i = 0; i < item_bounds.size(); ++i) {
-        const Aabb a = grown(item_bounds[i]);
-        for (std::size_t j = 0; j < item_bounds.size(); ++j) {
-            const Aabb b = grown(item_bounds[j]);
+    std::vector<Aabb> boxes(item_bounds.size());
+    std::transform(item_bounds.begin(), item_bounds.end(), boxes.begin(), grown);
+    std::vector<std::uint64_t> out(boxes.size(), 0);
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+        const Aabb& a = boxes[i];
+        for (std::size_t j = 0; j < boxes.size(); ++j) {
+            const Aabb& b = boxes[j];
             // Apart on some axis only when one box ends before the other begins (NaN: touching).
             bool apart = false;
             for (int k = 0; k < 3; ++k)
