@@ -21,6 +21,7 @@ add_executable(renderer_tests
     renderer/image_io_test.cpp
     renderer/image_test.cpp
     renderer/intersection_test.cpp
+    renderer/large_allocator_test.cpp
     renderer/light_buffer_test.cpp
     renderer/nff_reader_test.cpp
     renderer/obj_reader_test.cpp

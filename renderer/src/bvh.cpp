@@ -1,11 +1,14 @@
 #include "bvh.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <exception>
 #include <limits>
-#include <numeric>
 #include <thread>
+
+#include "float_bounds.h"
 
 namespace tessera::detail {
 namespace {
@@ -13,26 +16,103 @@ namespace {
 constexpr int kBins = 16;
 // Relative costs for the SAH: visiting a node, testing one item alone, and testing a block of
 // up to four grouped items (triangles) at once, which costs about as much as one alone.
-constexpr double kTraversalCost = 1.0;
-constexpr double kItemCost = 1.0;
+constexpr float kTraversalCost = 1.0f;
+constexpr float kItemCost = 1.0f;
 
 // Cost of testing `grouped` items four at a time and `single` ones one by one.
-double items_cost(std::uint32_t grouped, std::uint32_t single) {
-    return kItemCost * ((grouped + 3) / 4 + single);
+float items_cost(std::uint32_t grouped, std::uint32_t single) {
+    return kItemCost * static_cast<float>((grouped + 3) / 4 + single);
 }
 // Past this depth, splits are at the median: it bounds the depth for any input, however
 // lopsided the SAH's choices would be.
 constexpr int kSahDepthLimit = 64;
 
+// An item as the build moves it: its box in single precision, rounded outward (so every
+// bound made of these boxes holds the double ones, as the 4-wide nodes' float boxes must),
+// with its index and whether it is grouped in the fourth lanes. The build partitions these
+// records themselves, not indices into them: each pass over a range reads it in order.
+struct alignas(32) BuildItem {
+    float lo[3];
+    std::uint32_t id;
+    float hi[3];
+    std::uint32_t grouped;
+};
+static_assert(sizeof(BuildItem) == 32);
+
+// The first three lanes of a vector (the fourth of a record holds bits, not a coordinate).
+inline __m128 xyz(__m128 v) {
+    return _mm_and_ps(v, _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)));
+}
+inline __m128 load_lo(const BuildItem& b) {
+    return xyz(_mm_load_ps(b.lo));
+}
+inline __m128 load_hi(const BuildItem& b) {
+    return xyz(_mm_load_ps(b.hi));
+}
+// Twice the centre of the box, the coordinates clamped to the finite floats first so that a
+// box wider than float's range (+-inf) still has a centre, never NaN.
+inline __m128 centroid2(const BuildItem& b) {
+    const __m128 big = _mm_set1_ps(std::numeric_limits<float>::max());
+    const __m128 lo = _mm_min_ps(_mm_max_ps(load_lo(b), _mm_sub_ps(_mm_setzero_ps(), big)), big);
+    const __m128 hi = _mm_min_ps(_mm_max_ps(load_hi(b), _mm_sub_ps(_mm_setzero_ps(), big)), big);
+    return _mm_add_ps(lo, hi);
+}
+inline float lane(__m128 v, int i) {
+    alignas(16) float f[4];
+    _mm_store_ps(f, v);
+    return f[i];
+}
+
+// A box of float lanes; empty as lo = +inf, hi = -inf.
+struct Box4 {
+    __m128 lo = _mm_set1_ps(std::numeric_limits<float>::infinity());
+    __m128 hi = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+
+    void extend(__m128 l, __m128 h) {
+        lo = _mm_min_ps(lo, l);
+        hi = _mm_max_ps(hi, h);
+    }
+    void extend(const Box4& b) { extend(b.lo, b.hi); }
+    // Half the surface area, 0 for an empty box.
+    float half_area() const {
+        if (!(lane(lo, 0) <= lane(hi, 0))) return 0;
+        const __m128 d = _mm_sub_ps(hi, lo);
+        const float x = lane(d, 0), y = lane(d, 1), z = lane(d, 2);
+        return x * y + y * z + z * x;
+    }
+};
+
 struct Split {
     int axis = -1;
     int bin = 0;  // items in bins [0, bin] go left
-    double cost = 0;
+    float cost = 0;
+};
+
+// The bin of each axis for a centroid (twice the centre), as four lanes: (c - lo) * scale,
+// truncated, NaN (a zero extent's 0 * inf) to bin 0 and everything past the last bin into it.
+struct Binner {
+    __m128 lo, scale;
+
+    Binner(const Box4& centroids) {
+        lo = centroids.lo;
+        scale = _mm_div_ps(_mm_set1_ps(static_cast<float>(kBins)), _mm_sub_ps(centroids.hi, lo));
+    }
+    __m128i bins(__m128 c) const {
+        const __m128 t = _mm_mul_ps(_mm_sub_ps(c, lo), scale);
+        // maxps returns its second operand when the first is NaN.
+        const __m128 clamped =
+            _mm_min_ps(_mm_max_ps(t, _mm_setzero_ps()), _mm_set1_ps(static_cast<float>(kBins - 1)));
+        return _mm_cvttps_epi32(clamped);
+    }
+    int bin(__m128 c, int axis) const {
+        alignas(16) std::int32_t b[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(b), bins(c));
+        return b[axis];
+    }
 };
 
 struct BuildOutput {
-    std::vector<BvhNode> nodes;
-    std::vector<std::uint32_t> order;
+    LargeVector<BvhNode> nodes;
     int depth = 0;
 };
 
@@ -46,25 +126,30 @@ struct Range {
 
 class Builder {
   public:
-    Builder(const std::vector<Aabb>& boxes, const std::vector<bool>& grouped)
-        : boxes_(boxes), grouped_(grouped), centroids_(boxes.size()) {
-        for (std::size_t i = 0; i < boxes.size(); ++i)
-            centroids_[i] = boxes[i].centroid();
+    Builder(std::span<const Aabb> boxes, const std::vector<bool>& grouped) : items_(boxes.size()) {
+        for (std::size_t i = 0; i < boxes.size(); ++i) {
+            BuildItem& b = items_[i];
+            for (int a = 0; a < 3; ++a) {
+                b.lo[a] = float_down(boxes[i].lo[a]);
+                b.hi[a] = float_up(boxes[i].hi[a]);
+            }
+            b.id = static_cast<std::uint32_t>(i);
+            b.grouped = !grouped.empty() && grouped[i];
+        }
     }
 
     // The tree is the same whatever the thread count: a node's two children are built at
-    // once, each over its own part of `order`, and laid out as the one-thread build lays
+    // once, each over its own part of the items, and laid out as the one-thread build lays
     // them out (depth first, the first child right after its parent).
-    BuildOutput run(unsigned threads) {
+    BuildOutput run(unsigned threads, LargeVector<std::uint32_t>& order) {
         BuildOutput r;
-        r.order.resize(boxes_.size());
-        std::iota(r.order.begin(), r.order.end(), 0u);
-        if (boxes_.empty()) return r;
-        BuildOutput tree =
-            build_range(r.order.data(),
-                        {0, 0, 0, static_cast<std::uint32_t>(boxes_.size()), 1, false}, threads);
-        r.nodes = std::move(tree.nodes);
-        r.depth = tree.depth;
+        if (!items_.empty()) {
+            r = build_range({0, 0, 0, static_cast<std::uint32_t>(items_.size()), 1, false},
+                            threads);
+        }
+        order.resize(items_.size());
+        for (std::size_t i = 0; i < items_.size(); ++i)
+            order[i] = items_[i].id;
         return r;
     }
 
@@ -73,14 +158,14 @@ class Builder {
     static constexpr std::uint32_t kParallelItems = 1u << 14;
 
     // The subtree over `range`, its root at 0 of the nodes returned, on up to `threads`.
-    BuildOutput build_range(std::uint32_t* items, const Range& range, unsigned threads) const {
+    BuildOutput build_range(const Range& range, unsigned threads) {
         BuildOutput r;
         if (threads < 2 || range.end - range.begin < kParallelItems) {
-            build_subtree(items, range, r);
+            build_subtree(range, r);
             return r;
         }
         BvhNode node;
-        const std::uint32_t mid = split_node(items, range, node);
+        const std::uint32_t mid = split_node(range, node);
         r.nodes.push_back(node);
         r.depth = range.depth;
         if (mid == 0) return r;  // a leaf
@@ -88,16 +173,15 @@ class Builder {
         std::exception_ptr failed;
         std::thread other([&] {
             try {
-                first = build_range(items, {0, 0, range.begin, mid, range.depth + 1, false},
-                                    threads / 2);
+                first = build_range({0, 0, range.begin, mid, range.depth + 1, false}, threads / 2);
             } catch (...) {
                 failed = std::current_exception();
             }
         });
         BuildOutput second;
         try {
-            second = build_range(items, {0, 0, mid, range.end, range.depth + 1, false},
-                                 threads - threads / 2);
+            second =
+                build_range({0, 0, mid, range.end, range.depth + 1, false}, threads - threads / 2);
         } catch (...) {
             other.join();
             throw;
@@ -122,7 +206,7 @@ class Builder {
     }
 
     // One subtree in the order of the one-thread build, its root at 0 of `r.nodes`.
-    void build_subtree(std::uint32_t* items, Range root, BuildOutput& r) const {
+    void build_subtree(Range root, BuildOutput& r) {
         std::vector<Range> todo;
         root.node = 0;
         root.second_child = false;
@@ -137,7 +221,7 @@ class Builder {
                 r.nodes[range.parent].index = range.node;
             }
             r.depth = std::max(r.depth, range.depth);
-            const std::uint32_t mid = split_node(items, range, r.nodes[range.node]);
+            const std::uint32_t mid = split_node(range, r.nodes[range.node]);
             if (mid == 0) continue;
             // The first child is built next, at node + 1; the second once the first is done.
             todo.push_back({0, range.node, mid, range.end, range.depth + 1, true});
@@ -149,13 +233,21 @@ class Builder {
 
     // Fills `node` for the items of `range`: its bounds, and for a leaf its items. Returns
     // where the items split for an inner node (they are partitioned there), 0 for a leaf.
-    std::uint32_t split_node(std::uint32_t* items, const Range& range, BvhNode& node) const {
-        Aabb bounds, centroid_bounds;
-        for (std::uint32_t i = range.begin; i < range.end; ++i) {
-            bounds.extend(boxes_[items[i]]);
-            centroid_bounds.extend(centroids_[items[i]]);
+    std::uint32_t split_node(const Range& range, BvhNode& node) {
+        BuildItem* const begin = items_.data() + range.begin;
+        BuildItem* const end = items_.data() + range.end;
+        Box4 bounds, centroids;
+        for (const BuildItem* b = begin; b != end; ++b) {
+            bounds.extend(load_lo(*b), load_hi(*b));
+            const __m128 c = centroid2(*b);
+            centroids.extend(c, c);
         }
-        node.bounds = bounds;
+        alignas(16) float lo[4], hi[4], clo[4], chi[4];
+        _mm_store_ps(lo, bounds.lo);
+        _mm_store_ps(hi, bounds.hi);
+        _mm_store_ps(clo, centroids.lo);
+        _mm_store_ps(chi, centroids.hi);
+        node.bounds = Aabb{{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
         const std::uint32_t n = range.end - range.begin;
         const auto make_leaf = [&]() -> std::uint32_t {
             node.index = range.begin;
@@ -164,117 +256,103 @@ class Builder {
         };
         if (n == 1) return make_leaf();
 
-        std::uint32_t mid = 0;
-        int axis = max_dimension(centroid_bounds.diagonal());
-        const double extent = centroid_bounds.diagonal()[axis];
-        if (extent > 0 && range.depth < kSahDepthLimit) {
-            const Split split = best_split(items, range, bounds, centroid_bounds);
+        int axis = 0;
+        for (int a = 1; a < 3; ++a) {
+            if (chi[a] - clo[a] > chi[axis] - clo[axis]) axis = a;
+        }
+        BuildItem* mid = begin;
+        if (chi[axis] - clo[axis] > 0 && range.depth < kSahDepthLimit) {
+            const Binner binner(centroids);
             std::uint32_t grouped = 0;
-            for (std::uint32_t i = range.begin; i < range.end; ++i)
-                grouped += is_grouped(items[i]);
-            const double leaf_cost = items_cost(grouped, n - grouped);
+            const Split split = best_split(begin, end, binner, bounds, clo, chi, grouped);
+            const float leaf_cost = items_cost(grouped, n - grouped);
             if (split.axis < 0 || (n <= Bvh::kMaxLeaf && leaf_cost <= split.cost)) {
                 if (n <= Bvh::kMaxLeaf) return make_leaf();
             }
             if (split.axis >= 0) {
                 axis = split.axis;
-                const double lo = centroid_bounds.lo[axis];
-                const double scale = kBins / centroid_bounds.diagonal()[axis];
-                std::uint32_t* m =
-                    std::partition(items + range.begin, items + range.end, [&](std::uint32_t item) {
-                        return bin_of(centroids_[item][axis], lo, scale) <= split.bin;
-                    });
-                mid = static_cast<std::uint32_t>(m - items);
+                mid = std::partition(begin, end, [&](const BuildItem& b) {
+                    return binner.bin(centroid2(b), axis) <= split.bin;
+                });
             }
         } else if (n <= Bvh::kMaxLeaf) {
             return make_leaf();
         }
-        if (mid <= range.begin || mid >= range.end) {
+        if (mid == begin || mid == end) {
             // All centroids in one place (or the SAH found nothing): split at the median.
-            mid = range.begin + n / 2;
-            std::nth_element(items + range.begin, items + mid, items + range.end,
-                             [&](std::uint32_t a, std::uint32_t b) {
-                                 return centroids_[a][axis] < centroids_[b][axis] ||
-                                        (centroids_[a][axis] == centroids_[b][axis] && a < b);
-                             });
+            mid = begin + n / 2;
+            std::nth_element(begin, mid, end, [&](const BuildItem& a, const BuildItem& b) {
+                const float ca = lane(centroid2(a), axis), cb = lane(centroid2(b), axis);
+                return ca < cb || (ca == cb && a.id < b.id);
+            });
         }
         node.count = 0;
-        return mid;
+        return static_cast<std::uint32_t>(mid - items_.data());
     }
 
-    static int bin_of(double c, double lo, double scale) {
-        // Clamped before the conversion: a subnormal extent makes `scale` infinite, and then
-        // (c - lo) * scale is NaN for the lowest centroid (0 * inf) or beyond int's range,
-        // which static_cast<int> may not be given (found by fuzz/obj_fuzzer; input kept in
-        // tests/fuzz/crashes/obj/). NaN goes to bin 0, where c == lo belongs.
-        const double t = (c - lo) * scale;
-        if (!(t > 0)) return 0;
-        if (t >= kBins - 1) return kBins - 1;
-        return static_cast<int>(t);
-    }
-
-    Split best_split(const std::uint32_t* items, const Range& range, const Aabb& bounds,
-                     const Aabb& centroid_bounds) const {
+    // The best split of the items over the bins of every axis whose centroids spread, all
+    // binned in one pass; `grouped` gets the number of grouped items.
+    static Split best_split(const BuildItem* begin, const BuildItem* end, const Binner& binner,
+                            const Box4& bounds, const float* clo, const float* chi,
+                            std::uint32_t& grouped) {
+        std::array<std::array<Box4, kBins>, 3> bin_box;
+        std::array<std::array<std::array<std::uint32_t, 2>, kBins>, 3> bin_count{};
+        for (const BuildItem* b = begin; b != end; ++b) {
+            const __m128 lo = load_lo(*b), hi = load_hi(*b);
+            alignas(16) std::int32_t bin[4];
+            _mm_store_si128(reinterpret_cast<__m128i*>(bin), binner.bins(centroid2(*b)));
+            for (int a = 0; a < 3; ++a) {
+                bin_box[a][bin[a]].extend(lo, hi);
+                ++bin_count[a][bin[a]][b->grouped];
+            }
+        }
+        grouped = 0;
+        for (int i = 0; i < kBins; ++i)
+            grouped += bin_count[0][i][1];
         Split best;
-        best.cost = std::numeric_limits<double>::infinity();
-        const double parent_area = bounds.half_area();
+        best.cost = std::numeric_limits<float>::infinity();
+        const float parent_area = bounds.half_area();
         for (int axis = 0; axis < 3; ++axis) {
-            const double extent = centroid_bounds.diagonal()[axis];
-            if (!(extent > 0)) continue;
-            const double lo = centroid_bounds.lo[axis];
-            const double scale = kBins / extent;
-            std::array<Aabb, kBins> bin_box;
-            std::array<std::uint32_t, kBins> bin_grouped{}, bin_single{};
-            for (std::uint32_t i = range.begin; i < range.end; ++i) {
-                const int b = bin_of(centroids_[items[i]][axis], lo, scale);
-                bin_box[b].extend(boxes_[items[i]]);
-                ++(is_grouped(items[i]) ? bin_grouped : bin_single)[b];
-            }
+            if (!(chi[axis] - clo[axis] > 0)) continue;
             // Sweep from the right for the areas and costs of every right side.
-            std::array<double, kBins> right_area{}, right_cost{};
-            Aabb acc;
-            std::uint32_t grouped = 0, single = 0;
+            std::array<float, kBins> right_area{}, right_cost{};
+            Box4 acc;
+            std::uint32_t g = 0, single = 0;
             for (int b = kBins - 1; b > 0; --b) {
-                acc.extend(bin_box[b]);
-                grouped += bin_grouped[b];
-                single += bin_single[b];
+                acc.extend(bin_box[axis][b]);
+                g += bin_count[axis][b][1];
+                single += bin_count[axis][b][0];
                 right_area[b] = acc.half_area();
-                right_cost[b] = grouped + single == 0 ? -1 : items_cost(grouped, single);
+                right_cost[b] = g + single == 0 ? -1 : items_cost(g, single);
             }
-            acc = Aabb{};
-            grouped = single = 0;
+            acc = Box4{};
+            g = single = 0;
             for (int b = 0; b < kBins - 1; ++b) {
-                acc.extend(bin_box[b]);
-                grouped += bin_grouped[b];
-                single += bin_single[b];
-                if (grouped + single == 0 || right_cost[b + 1] < 0) continue;
-                const double cost =
-                    kTraversalCost + (acc.half_area() * items_cost(grouped, single) +
-                                      right_area[b + 1] * right_cost[b + 1]) /
-                                         parent_area;
+                acc.extend(bin_box[axis][b]);
+                g += bin_count[axis][b][1];
+                single += bin_count[axis][b][0];
+                if (g + single == 0 || right_cost[b + 1] < 0) continue;
+                const float cost = kTraversalCost + (acc.half_area() * items_cost(g, single) +
+                                                     right_area[b + 1] * right_cost[b + 1]) /
+                                                        parent_area;
                 if (cost < best.cost) best = {axis, b, cost};
             }
         }
         return best;
     }
 
-    bool is_grouped(std::uint32_t item) const { return !grouped_.empty() && grouped_[item]; }
-
-    const std::vector<Aabb>& boxes_;
-    const std::vector<bool>& grouped_;
-    std::vector<Vec3> centroids_;
+    LargeVector<BuildItem> items_;
 };
 
 }  // namespace
 
-Bvh Bvh::build(const std::vector<Aabb>& boxes, const std::vector<bool>& grouped, unsigned threads) {
+Bvh Bvh::build(std::span<const Aabb> boxes, const std::vector<bool>& grouped, unsigned threads) {
     // Twice the hardware's threads by default: the SAH splits unevenly, and with more subtrees
     // than cores no core waits for a larger one.
     if (threads == 0) threads = 2 * std::max(1u, std::thread::hardware_concurrency());
-    BuildOutput r = Builder(boxes, grouped).run(threads);
     Bvh bvh;
+    BuildOutput r = Builder(boxes, grouped).run(threads, bvh.order_);
     bvh.nodes_ = std::move(r.nodes);
-    bvh.order_ = std::move(r.order);
     bvh.depth_ = r.depth;
     return bvh;
 }

@@ -3,9 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "aabb.h"
+#include "large_allocator.h"
 
 namespace tessera::detail {
 
@@ -27,16 +29,16 @@ class Bvh {
     // in `grouped` (none if it is empty) are tested four at a time, which the surface area
     // heuristic takes into account. Subtrees are built on up to `threads` threads (0: twice
     // the hardware's); the tree is the same for any count.
-    static Bvh build(const std::vector<Aabb>& boxes, const std::vector<bool>& grouped = {},
+    static Bvh build(std::span<const Aabb> boxes, const std::vector<bool>& grouped = {},
                      unsigned threads = 0);
 
-    const std::vector<BvhNode>& nodes() const { return nodes_; }
-    const std::vector<std::uint32_t>& order() const { return order_; }
+    const LargeVector<BvhNode>& nodes() const { return nodes_; }
+    const LargeVector<std::uint32_t>& order() const { return order_; }
     int depth() const { return depth_; }
 
   private:
-    std::vector<BvhNode> nodes_;
-    std::vector<std::uint32_t> order_;
+    LargeVector<BvhNode> nodes_;
+    LargeVector<std::uint32_t> order_;
     int depth_ = 0;
 };
 

@@ -12,7 +12,7 @@ class Collapser {
               const std::function<Bvh4::ItemRange(std::uint32_t, std::uint32_t)>& emit)
         : nodes2_(bvh.nodes()), emit_(emit) {}
 
-    std::vector<Bvh4Node> run() {
+    LargeVector<Bvh4Node> run() {
         if (nodes2_.empty()) return {};
         // The root is always an inner node, even over a single leaf.
         out_.reserve(nodes2_.size() / 3 + 1);
@@ -79,9 +79,9 @@ class Collapser {
         }
     }
 
-    const std::vector<BvhNode>& nodes2_;
+    const LargeVector<BvhNode>& nodes2_;
     const std::function<Bvh4::ItemRange(std::uint32_t, std::uint32_t)>& emit_;
-    std::vector<Bvh4Node> out_;
+    LargeVector<Bvh4Node> out_;
 };
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "aabb.h"
 #include "bvh.h"
 #include "float_bounds.h"
+#include "large_allocator.h"
 #include "ray.h"
 
 namespace tessera::detail {
@@ -52,11 +53,11 @@ class Bvh4 {
     static Bvh4 collapse(const Bvh& bvh,
                          const std::function<ItemRange(std::uint32_t, std::uint32_t)>& emit_leaf);
 
-    const std::vector<Bvh4Node>& nodes() const { return nodes_; }
+    const LargeVector<Bvh4Node>& nodes() const { return nodes_; }
     bool empty() const { return nodes_.empty(); }
 
   private:
-    std::vector<Bvh4Node> nodes_;
+    LargeVector<Bvh4Node> nodes_;
 };
 
 // A ray prepared for box tests in single precision, and still conservative for the double

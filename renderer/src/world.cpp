@@ -20,8 +20,8 @@ namespace {
 // Scene -> WorldData, one object at a time, then the BVH over everything bounded.
 // Capacity for `extra` more elements, and at least double the current one when it grows, so
 // that many small meshes one after another still cost linear time.
-template <class T>
-void reserve_more(std::vector<T>& v, std::size_t extra) {
+template <class Vector>
+void reserve_more(Vector& v, std::size_t extra) {
     if (v.capacity() - v.size() < extra) v.reserve(std::max(v.size() + extra, 2 * v.capacity()));
 }
 
@@ -124,10 +124,10 @@ class WorldBuilder {
     void add(const Mesh& m) {
         const Affine affine(m.transform);
         const std::uint32_t mat = material(m.material);
-        std::vector<Vec3> positions(m.positions.size());
+        LargeVector<Vec3> positions(m.positions.size());
         for (std::size_t i = 0; i < positions.size(); ++i)
             positions[i] = affine.point(m.positions[i]);
-        std::vector<Vec3> normals(m.normals.size());
+        LargeVector<Vec3> normals(m.normals.size());
         for (std::size_t i = 0; i < normals.size(); ++i) {
             normals[i] = affine.normal(m.normals[i]);
         }
@@ -337,10 +337,10 @@ class WorldBuilder {
     const Scene& scene_;
     std::unique_ptr<WorldData> d_;
     std::map<std::string, std::uint32_t> named_;
-    std::vector<PendingTriangle> triangles_;
+    LargeVector<PendingTriangle> triangles_;
     std::vector<Aabb> object_bounds_;  // per object: the box of its triangles
-    std::vector<Aabb> boxes_;          // per primitive, in the order added
-    std::vector<PrimRef> kinds_;       // per primitive, in the order added
+    LargeVector<Aabb> boxes_;          // per primitive, in the order added
+    LargeVector<PrimRef> kinds_;       // per primitive, in the order added
     std::uint32_t object_ = 0;
     std::uint64_t dropped_ = 0;
 };

@@ -8,6 +8,7 @@
 #include "aabb.h"
 #include "bvh4.h"
 #include "camera.h"
+#include "large_allocator.h"
 #include "light_buffer.h"
 #include "plane_shape.h"
 #include "polygon_shape.h"
@@ -66,10 +67,10 @@ struct WorldData {
     std::vector<Material> materials;  // index 0 is the default material
     std::vector<LightSource> lights;
 
-    std::vector<Triangle4> triangle_blocks;
+    LargeVector<Triangle4> triangle_blocks;
     std::vector<Vec3> anchors;  // per object with triangles: what its blocks are relative to
-    std::vector<TriangleInfo> triangle_info;
-    std::vector<std::array<Vec3, 3>> vertex_normals;  // unit, per corner
+    LargeVector<TriangleInfo> triangle_info;
+    LargeVector<std::array<Vec3, 3>> vertex_normals;  // unit, per corner
     std::vector<SphereShape> spheres;
     std::vector<std::uint32_t> sphere_material;
     std::vector<PolygonShape> polygons;
@@ -79,7 +80,7 @@ struct WorldData {
     std::vector<std::uint32_t> plane_material;
 
     Bvh4 bvh;
-    std::vector<PrimRef> items;  // the leaves' items, each leaf a range of them
+    LargeVector<PrimRef> items;  // the leaves' items, each leaf a range of them
     // Per item, a box that holds every hit its test can report (its rounding included);
     // kept only on worlds of at most kCullMaxItems items, for bundle_cull.h.
     std::vector<Aabb> item_bounds;

@@ -114,6 +114,23 @@ TEST(Bvh, LopsidedInputKeepsTheDepthBounded) {
     expect_each_item_once(Bvh::build(boxes), boxes);
 }
 
+TEST(Bvh, BoxesBeyondFloatRangeStillSplit) {
+    // The build bins in single precision: boxes past float's range become infinite there
+    // (their centres are taken from boxes clamped to the finite floats). Nested boxes of
+    // every size up to 1e300 around ordinary ones: every item still in exactly one leaf,
+    // and the bounds rounded outward to infinity.
+    std::mt19937_64 rng(99);
+    auto boxes = random_boxes(2000, rng);
+    for (int i = 0; i < 200; ++i) {
+        const double r = std::ldexp(1.0, 5 * i - 10);
+        boxes.push_back(box({-r, -r, 0}, {r, r, 1}));
+        boxes.push_back(box({1e300, 0, 0}, {1.5e300 + r, 1, 1}));
+    }
+    const Bvh bvh = Bvh::build(boxes);
+    expect_each_item_once(bvh, boxes);
+    EXPECT_EQ(bvh.nodes()[0].bounds.hi.x, kInf);  // rounded outward, past float's range
+}
+
 TEST(Bvh, CollapsedTreeCoversEveryLeafOnce) {
     std::mt19937_64 rng(7);
     const auto boxes = random_boxes(3000, rng);
