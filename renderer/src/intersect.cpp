@@ -414,7 +414,7 @@ Surface surface_at(const WorldData& w, const Ray& ray, const Hit& hit) {
             s.normal = normalize(cross(v[1] - v[0], v[2] - v[0]));
             s.shading_normal = s.normal;
             if (info.normals != kNoNormals) {
-                const auto& n = w.vertex_normals[info.normals];
+                const std::array<Vec3, 3> n = w.corner_normals(info.normals);
                 const Vec3 interpolated = hit.b0 * n[0] + hit.b1 * n[1] + hit.b2 * n[2];
                 const double len = length(interpolated);
                 if (len > 0) s.shading_normal = interpolated / len;

@@ -79,7 +79,7 @@ inline Surface shadow_surface(const WorldData& w, const Surface& s, const Vec3& 
     // The hit point relative to the anchor, as surface_at() computes it.
     const Vec3 local = v[0] + s.b1 * (v[1] - v[0]) + s.b2 * (v[2] - v[0]);
     const Vec3 facing = dot(view, s.normal) < 0 ? -s.normal : s.normal;
-    const auto& normals = w.vertex_normals[info.normals];
+    const std::array<Vec3, 3> normals = w.corner_normals(info.normals);
     std::array<Vec3, 3> toward;
     for (int k = 0; k < 3; ++k)
         toward[k] = dot(normals[k], facing) < 0 ? -normals[k] : normals[k];

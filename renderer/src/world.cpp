@@ -117,27 +117,39 @@ class WorldBuilder {
     }
 
     void add(const tessera::Triangle& t) {
-        const std::array<Vec3, 3>* normals = t.normals ? &*t.normals : nullptr;
-        add_triangle(t.vertices, normals, material(t.material));
+        const auto first = static_cast<std::uint32_t>(vertices_.size());
+        vertices_.insert(vertices_.end(), t.vertices.begin(), t.vertices.end());
+        std::array<std::uint32_t, 3> normals;
+        bool smooth = t.normals.has_value();
+        for (int k = 0; k < 3 && smooth; ++k) {
+            normals[k] = static_cast<std::uint32_t>(d_->unit_normals.size());
+            smooth = add_unit_normal((*t.normals)[k]);
+        }
+        add_triangle({first, first + 1, first + 2}, smooth ? &normals : nullptr,
+                     material(t.material));
     }
 
     void add(const Mesh& m) {
         const Affine affine(m.transform);
         const std::uint32_t mat = material(m.material);
-        LargeVector<Vec3> positions(m.positions.size());
-        for (std::size_t i = 0; i < positions.size(); ++i)
-            positions[i] = affine.point(m.positions[i]);
-        LargeVector<Vec3> normals(m.normals.size());
-        for (std::size_t i = 0; i < normals.size(); ++i) {
-            normals[i] = affine.normal(m.normals[i]);
-        }
+        // The mesh's vertices join the pool once; its triangles name them.
+        const auto base = static_cast<std::uint32_t>(vertices_.size());
+        reserve_more(vertices_, m.positions.size());
+        for (const Vec3& p : m.positions)
+            vertices_.push_back(affine.point(p));
+        // Its normals likewise, each made unit once; `usable` marks those that can be.
+        const auto normal_base = static_cast<std::uint32_t>(d_->unit_normals.size());
+        reserve_more(d_->unit_normals, m.normals.size());
+        std::vector<bool> usable(m.normals.size());
+        for (std::size_t i = 0; i < m.normals.size(); ++i)
+            usable[i] = add_unit_normal(affine.normal(m.normals[i]));
         const bool per_position = m.normal_indices.empty() && !m.normals.empty();
         // Room for the mesh's triangles at once: growing by doubling would copy each one
         // twice on average (hundreds of megabytes for millions of triangles).
         reserve_more(triangles_, m.triangles.size());
         reserve_more(boxes_, m.triangles.size());
         reserve_more(kinds_, m.triangles.size());
-        if (!m.normals.empty()) reserve_more(d_->vertex_normals, m.triangles.size());
+        if (!m.normals.empty()) reserve_more(d_->normal_corners, m.triangles.size());
         for (std::size_t t = 0; t < m.triangles.size(); ++t) {
             Index3 v = m.triangles[t];
             Index3 n =
@@ -148,18 +160,29 @@ class WorldBuilder {
                 std::swap(v[1], v[2]);
                 std::swap(n[1], n[2]);
             }
-            std::array<Vec3, 3> corner_normals;
-            if (has_normals) {
-                for (int k = 0; k < 3; ++k)
-                    corner_normals[k] = normals[n[k]];
-            }
-            add_triangle({positions[v[0]], positions[v[1]], positions[v[2]]},
-                         has_normals ? &corner_normals : nullptr, mat);
+            // A normal that the transform squeezed to nothing cannot shade: flat instead.
+            const bool smooth = has_normals && usable[n[0]] && usable[n[1]] && usable[n[2]];
+            const std::array<std::uint32_t, 3> corner_normals{
+                normal_base + n[0], normal_base + n[1], normal_base + n[2]};
+            add_triangle({base + v[0], base + v[1], base + v[2]},
+                         smooth ? &corner_normals : nullptr, mat);
         }
     }
 
-    void add_triangle(const std::array<Vec3, 3>& tri, const std::array<Vec3, 3>* normals,
-                      std::uint32_t mat) {
+    // `n` made unit, appended to the world's unit normals; false where it cannot be (zero,
+    // or too large for its length), and then what was appended is no normal to shade by.
+    bool add_unit_normal(const Vec3& n) {
+        const double len = length(n);
+        d_->unit_normals.push_back(n / len);
+        return len > 0 && std::isfinite(len);
+    }
+
+    // The triangle of pool vertices `corners`, smooth with the unit normals `normals` at its
+    // corners, or flat for none.
+    void add_triangle(const std::array<std::uint32_t, 3>& corners,
+                      const std::array<std::uint32_t, 3>* normals, std::uint32_t mat) {
+        const std::array<Vec3, 3> tri{vertices_[corners[0]], vertices_[corners[1]],
+                                      vertices_[corners[2]]};
         // A triangle without a normal (zero area, or a cross product of its edges that over-
         // or underflows) can be neither hit nor shaded: drop it, and count it for the
         // statistics. The normal is found by unit_vector(), not normalize(): the square of a
@@ -170,20 +193,10 @@ class WorldBuilder {
             ++dropped_;
             return;
         }
-        PendingTriangle t{tri, {mat, kNoNormals, object_, 0}};
+        PendingTriangle t{corners, {mat, kNoNormals, object_, 0}};
         if (normals) {
-            std::array<Vec3, 3> unit;
-            bool usable = true;
-            for (int k = 0; k < 3; ++k) {
-                const double len = length((*normals)[k]);
-                usable = usable && len > 0 && std::isfinite(len);
-                unit[k] = (*normals)[k] / len;
-            }
-            // A normal that the transform squeezed to nothing cannot shade: fall back to flat.
-            if (usable) {
-                t.info.normals = static_cast<std::uint32_t>(d_->vertex_normals.size());
-                d_->vertex_normals.push_back(unit);
-            }
+            t.info.normals = static_cast<std::uint32_t>(d_->normal_corners.size());
+            d_->normal_corners.push_back(*normals);
         }
         Aabb box;
         for (const Vec3& p : tri)
@@ -231,9 +244,10 @@ class WorldBuilder {
         d.triangle_info.reserve(triangles_.size());
         d.triangle_blocks.reserve(triangles_.size() / 3);
         const auto& order = bvh2.order();
+        std::vector<std::uint32_t> leaf_triangles;  // one leaf's, the buffer reused
         auto emit_leaf = [&](std::uint32_t first, std::uint32_t count) {
             const auto start = static_cast<std::uint32_t>(d.items.size());
-            std::vector<std::uint32_t> leaf_triangles;
+            leaf_triangles.clear();
             for (std::uint32_t k = first; k < first + count; ++k) {
                 const PrimRef ref = kinds_[order[k]];
                 const std::uint32_t i = ref.index();
@@ -275,8 +289,8 @@ class WorldBuilder {
                     PendingTriangle& t = triangles_[leaf_triangles[k]];
                     for (int v = 0; v < 3; ++v) {
                         for (int a = 0; a < 3; ++a) {
-                            block.v[v][a][lane] =
-                                static_cast<float>((t.vertices[v][a] - anchor[a]) * inv_unit);
+                            block.v[v][a][lane] = static_cast<float>(
+                                (vertices_[t.corners[v]][a] - anchor[a]) * inv_unit);
                         }
                     }
                     t.info.slot = 4 * index + static_cast<std::uint32_t>(lane);
@@ -299,6 +313,7 @@ class WorldBuilder {
         d.polygon_material = std::move(polygon_material);
         d.info.triangles = triangles_.size();
         triangles_ = {};
+        vertices_ = {};
         boxes_ = {};
         kinds_ = {};
         d.info.primitives = d.items.size();
@@ -327,9 +342,10 @@ class WorldBuilder {
         return box;
     }
 
-    // A triangle as the scene gives it, until the BVH says which block it goes into.
+    // A triangle as the scene gives it, until the BVH says which block it goes into: its
+    // corners in the vertex pool (a mesh's shared vertices once, not once per triangle).
     struct PendingTriangle {
-        std::array<Vec3, 3> vertices;
+        std::array<std::uint32_t, 3> corners;
         TriangleInfo info;
     };
     static constexpr std::uint32_t kNoAnchor = 0xffffffffu;
@@ -338,6 +354,7 @@ class WorldBuilder {
     std::unique_ptr<WorldData> d_;
     std::map<std::string, std::uint32_t> named_;
     LargeVector<PendingTriangle> triangles_;
+    LargeVector<Vec3> vertices_;       // the triangles' corners, in world coordinates
     std::vector<Aabb> object_bounds_;  // per object: the box of its triangles
     LargeVector<Aabb> boxes_;          // per primitive, in the order added
     LargeVector<PrimRef> kinds_;       // per primitive, in the order added

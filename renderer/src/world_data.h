@@ -42,7 +42,7 @@ inline constexpr std::uint32_t kNoNormals = 0xffffffffu;
 // triangles the traversal reads stay dense).
 struct TriangleInfo {
     std::uint32_t material;
-    std::uint32_t normals;  // index into WorldData::vertex_normals, or kNoNormals
+    std::uint32_t normals;  // index into WorldData::normal_corners, or kNoNormals
     std::uint32_t object;   // index of the scene object it came from
     std::uint32_t slot;     // 4 * block + lane in WorldData::triangle_blocks
 };
@@ -70,7 +70,10 @@ struct WorldData {
     LargeVector<Triangle4> triangle_blocks;
     std::vector<Vec3> anchors;  // per object with triangles: what its blocks are relative to
     LargeVector<TriangleInfo> triangle_info;
-    LargeVector<std::array<Vec3, 3>> vertex_normals;  // unit, per corner
+    // Smooth triangles' normals: unit normals, shared by the triangles of a mesh as its
+    // vertices share them, and per smooth triangle the three of its corners.
+    LargeVector<Vec3> unit_normals;
+    LargeVector<std::array<std::uint32_t, 3>> normal_corners;
     std::vector<SphereShape> spheres;
     std::vector<std::uint32_t> sphere_material;
     std::vector<PolygonShape> polygons;
@@ -92,6 +95,12 @@ struct WorldData {
     std::vector<std::uint32_t> sphere_item;
 
     WorldInfo info;
+
+    // The unit normals at the corners of a smooth triangle (TriangleInfo::normals).
+    std::array<Vec3, 3> corner_normals(std::uint32_t normals) const {
+        const auto& c = normal_corners[normals];
+        return {unit_normals[c[0]], unit_normals[c[1]], unit_normals[c[2]]};
+    }
 };
 
 }  // namespace tessera::detail
