@@ -13,7 +13,8 @@
 // blocker hint a render worker keeps, where block_shadow_packets_pay); Embree's rtcIntersect1 and
 // rtcOccluded1 (single rays, the target's peer), and rtcIntersect16 / rtcOccluded16 on packets
 // of 16. Build time is each library's own (Tessera: World from the Scene; Embree: rtcCommitScene
-// with RTC_BUILD_QUALITY_HIGH, and the default quality for reference). Memory: Tessera's BVH
+// with RTC_BUILD_QUALITY_HIGH, and the default quality for reference), each the best of
+// --repeat builds taken in turn. Memory: Tessera's BVH
 // nodes, references and triangles as stored for tracing; Embree's bytes from its memory
 // monitor callback. This program is the only one that links Embree.
 #include <embree3/rtcore.h>
@@ -28,6 +29,7 @@
 #include <cstring>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -253,17 +255,34 @@ int main(int argc, char** argv) {
     scene.lights.push_back(tessera::PointLight{kLight});
     const long tris = 2L * (n - 1) * (n - 1);
 
-    const auto t0 = Clock::now();
-    const tessera::World world(scene);
-    const double tessera_build_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    const auto& info = world.info();
-    // Nodes, leaf items and triangle blocks: what the traversal reads (as Embree's count).
-    const double tessera_bytes = static_cast<double>(info.bvh_bytes);
-
+    // The builds, each side's best of `repeat`, taken in turn (as the trace times are): the
+    // first touch of fresh memory on a virtual machine costs several times a later one, and
+    // whichever side built first would pay for the other's.
     const auto& mesh = std::get<tessera::Mesh>(scene.objects[0]);
-    g_embree_bytes = 0;
-    EmbreeScene embree = embree_scene(mesh, RTC_BUILD_QUALITY_HIGH);
-    const double embree_bytes = static_cast<double>(g_embree_bytes.load());
+    std::optional<tessera::World> built;
+    std::optional<EmbreeScene> embree_built;
+    double tessera_build_s = std::numeric_limits<double>::infinity(),
+           embree_build_s = tessera_build_s;
+    double embree_bytes = 0;
+    for (int r = 0; r < o.repeat; ++r) {
+        built.reset();
+        const auto t0 = Clock::now();
+        built.emplace(scene);
+        tessera_build_s =
+            std::min(tessera_build_s, std::chrono::duration<double>(Clock::now() - t0).count());
+        if (embree_built) {
+            rtcReleaseScene(embree_built->scene);
+            rtcReleaseDevice(embree_built->device);
+        }
+        g_embree_bytes = 0;
+        embree_built = embree_scene(mesh, RTC_BUILD_QUALITY_HIGH);
+        embree_bytes = static_cast<double>(g_embree_bytes.load());
+        embree_build_s = std::min(embree_build_s, embree_built->build_s);
+    }
+    const tessera::World& world = *built;
+    EmbreeScene& embree = *embree_built;
+    // Nodes, leaf items and triangle blocks: what the traversal reads (as Embree's count).
+    const double tessera_bytes = static_cast<double>(world.info().bvh_bytes);
     double embree_default_build_s;
     {
         EmbreeScene medium = embree_scene(mesh, RTC_BUILD_QUALITY_MEDIUM);
@@ -350,7 +369,7 @@ int main(int argc, char** argv) {
     std::printf(
         "build: tessera %.3f s, embree high %.3f s (ratio %.2f), embree default %.3f s; "
         "memory: tessera %.1f B/tri, embree high %.1f B/tri; peak RSS %.0f MB\n",
-        tessera_build_s, embree.build_s, tessera_build_s / embree.build_s, embree_default_build_s,
+        tessera_build_s, embree_build_s, tessera_build_s / embree_build_s, embree_default_build_s,
         tessera_bytes / tris, embree_bytes / tris, peak_rss_mb());
 
     std::FILE* csv = o.csv.empty() ? nullptr : std::fopen(o.csv.c_str(), "w");
@@ -461,8 +480,8 @@ int main(int argc, char** argv) {
             std::fprintf(
                 csv, "%ld,%d,%.0f,%.5f,%.5f,%.5f,%.3f,%.3f,%.4f,%.4f,%.3f,%.1f,%.1f,%.0f,%zu,%zu\n",
                 tris, threads, total_rays, tessera_s, embree1_s, embree16_s, tessera_s / embree1_s,
-                tessera_s / embree16_s, tessera_build_s, embree.build_s,
-                tessera_build_s / embree.build_s, tessera_bytes / tris, embree_bytes / tris,
+                tessera_s / embree16_s, tessera_build_s, embree_build_s,
+                tessera_build_s / embree_build_s, tessera_bytes / tris, embree_bytes / tris,
                 peak_rss_mb(), hit_mismatch, occ_mismatch);
         }
     }

@@ -27,17 +27,7 @@ float items_cost(std::uint32_t grouped, std::uint32_t single) {
 // lopsided the SAH's choices would be.
 constexpr int kSahDepthLimit = 64;
 
-// An item as the build moves it: its box in single precision, rounded outward (so every
-// bound made of these boxes holds the double ones, as the 4-wide nodes' float boxes must),
-// with its index and whether it is grouped in the fourth lanes. The build partitions these
-// records themselves, not indices into them: each pass over a range reads it in order.
-struct alignas(32) BuildItem {
-    float lo[3];
-    std::uint32_t id;
-    float hi[3];
-    std::uint32_t grouped;
-};
-static_assert(sizeof(BuildItem) == 32);
+using BuildItem = BvhItem;
 
 // The first three lanes of a vector (the fourth of a record holds bits, not a coordinate).
 inline __m128 xyz(__m128 v) {
@@ -126,17 +116,7 @@ struct Range {
 
 class Builder {
   public:
-    Builder(std::span<const Aabb> boxes, const std::vector<bool>& grouped) : items_(boxes.size()) {
-        for (std::size_t i = 0; i < boxes.size(); ++i) {
-            BuildItem& b = items_[i];
-            for (int a = 0; a < 3; ++a) {
-                b.lo[a] = float_down(boxes[i].lo[a]);
-                b.hi[a] = float_up(boxes[i].hi[a]);
-            }
-            b.id = static_cast<std::uint32_t>(i);
-            b.grouped = !grouped.empty() && grouped[i];
-        }
-    }
+    explicit Builder(LargeVector<BuildItem> items) : items_(std::move(items)) {}
 
     // The tree is the same whatever the thread count: a node's two children are built at
     // once, each over its own part of the items, and laid out as the one-thread build lays
@@ -247,7 +227,10 @@ class Builder {
         _mm_store_ps(hi, bounds.hi);
         _mm_store_ps(clo, centroids.lo);
         _mm_store_ps(chi, centroids.hi);
-        node.bounds = Aabb{{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+        for (int a = 0; a < 3; ++a) {
+            node.lo[a] = lo[a];
+            node.hi[a] = hi[a];
+        }
         const std::uint32_t n = range.end - range.begin;
         const auto make_leaf = [&]() -> std::uint32_t {
             node.index = range.begin;
@@ -346,12 +329,27 @@ class Builder {
 
 }  // namespace
 
+BvhItem::BvhItem(const Aabb& box, std::uint32_t index, bool is_grouped)
+    : id(index), grouped(is_grouped) {
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = float_down(box.lo[a]);
+        hi[a] = float_up(box.hi[a]);
+    }
+}
+
 Bvh Bvh::build(std::span<const Aabb> boxes, const std::vector<bool>& grouped, unsigned threads) {
+    LargeVector<BvhItem> items(boxes.size());
+    for (std::size_t i = 0; i < boxes.size(); ++i)
+        items[i] = BvhItem(boxes[i], static_cast<std::uint32_t>(i), !grouped.empty() && grouped[i]);
+    return build(std::move(items), threads);
+}
+
+Bvh Bvh::build(LargeVector<BvhItem> items, unsigned threads) {
     // Twice the hardware's threads by default: the SAH splits unevenly, and with more subtrees
     // than cores no core waits for a larger one.
     if (threads == 0) threads = 2 * std::max(1u, std::thread::hardware_concurrency());
     Bvh bvh;
-    BuildOutput r = Builder(boxes, grouped).run(threads, bvh.order_);
+    BuildOutput r = Builder(std::move(items)).run(threads, bvh.order_);
     bvh.nodes_ = std::move(r.nodes);
     bvh.depth_ = r.depth;
     return bvh;

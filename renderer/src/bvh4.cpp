@@ -34,8 +34,8 @@ class Collapser {
             double best_area = -1;
             for (std::size_t i = 0; i < set.size(); ++i) {
                 const BvhNode& c = nodes2_[set[i]];
-                if (c.count == 0 && c.bounds.half_area() > best_area) {
-                    best_area = c.bounds.half_area();
+                if (c.count == 0 && c.bounds().half_area() > best_area) {
+                    best_area = c.bounds().half_area();
                     best = static_cast<int>(i);
                 }
             }
@@ -55,7 +55,7 @@ class Collapser {
         Aabb boxes[4];
         for (std::size_t i = 0; i < children.size(); ++i) {
             const BvhNode& c = nodes2_[children[i]];
-            boxes[i] = c.bounds;
+            boxes[i] = c.bounds();
             if (c.count > 0) {
                 const Bvh4::ItemRange items = emit_(c.index, c.count);
                 if (items.count > Bvh4::kMaxLeafItems)

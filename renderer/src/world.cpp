@@ -88,9 +88,9 @@ class WorldBuilder {
     void add(const tessera::Sphere& s) {
         d_->spheres.push_back({s.center, s.radius});
         d_->sphere_material.push_back(material(s.material));
-        boxes_.push_back({s.center - Vec3{s.radius, s.radius, s.radius},
-                          s.center + Vec3{s.radius, s.radius, s.radius}});
-        kinds_.push_back(PrimRef::make(PrimKind::sphere, d_->spheres.size() - 1));
+        add_item({s.center - Vec3{s.radius, s.radius, s.radius},
+                  s.center + Vec3{s.radius, s.radius, s.radius}},
+                 PrimRef::make(PrimKind::sphere, d_->spheres.size() - 1));
     }
 
     void add(const tessera::Plane& p) {
@@ -112,8 +112,7 @@ class WorldBuilder {
         }
         d_->polygons.push_back(shape);
         d_->polygon_material.push_back(material(p.material));
-        boxes_.push_back(box);
-        kinds_.push_back(PrimRef::make(PrimKind::polygon, d_->polygons.size() - 1));
+        add_item(box, PrimRef::make(PrimKind::polygon, d_->polygons.size() - 1));
     }
 
     void add(const tessera::Triangle& t) {
@@ -147,7 +146,7 @@ class WorldBuilder {
         // Room for the mesh's triangles at once: growing by doubling would copy each one
         // twice on average (hundreds of megabytes for millions of triangles).
         reserve_more(triangles_, m.triangles.size());
-        reserve_more(boxes_, m.triangles.size());
+        reserve_more(items_, m.triangles.size());
         reserve_more(kinds_, m.triangles.size());
         if (!m.normals.empty()) reserve_more(d_->normal_corners, m.triangles.size());
         for (std::size_t t = 0; t < m.triangles.size(); ++t) {
@@ -167,6 +166,13 @@ class WorldBuilder {
             add_triangle({base + v[0], base + v[1], base + v[2]},
                          smooth ? &corner_normals : nullptr, mat);
         }
+    }
+
+    void add_item(const Aabb& box, PrimRef ref) {
+        const auto id = static_cast<std::uint32_t>(kinds_.size());
+        items_.emplace_back(box, id, ref.kind() == PrimKind::triangle);
+        if (id < kCullMaxItems) small_boxes_.push_back(box);
+        kinds_.push_back(ref);
     }
 
     // `n` made unit, appended to the world's unit normals; false where it cannot be (zero,
@@ -204,8 +210,7 @@ class WorldBuilder {
         if (object_bounds_.size() <= object_) object_bounds_.resize(object_ + 1);
         object_bounds_[object_].extend(box);
         triangles_.push_back(t);
-        boxes_.push_back(box);
-        kinds_.push_back(PrimRef::make(PrimKind::triangle, triangles_.size() - 1));
+        add_item(box, PrimRef::make(PrimKind::triangle, triangles_.size() - 1));
     }
 
     // Builds the binary SAH tree over every bounded primitive, then its 4-wide form. Each
@@ -229,14 +234,10 @@ class WorldBuilder {
             std::frexp(reach, &exponent_of[o]);                     // reach < 2^exponent
             reach_of[o] = float_up(next_up(std::ldexp(reach, -exponent_of[o])));
         }
-        std::vector<bool> grouped(kinds_.size());
-        for (std::size_t i = 0; i < kinds_.size(); ++i)
-            grouped[i] = kinds_[i].kind() == PrimKind::triangle;
-        const Bvh bvh2 = Bvh::build(boxes_, grouped);
+        const Bvh bvh2 = Bvh::build(std::move(items_));
         // A small world keeps its items' boxes for the bundle culls and the light buffers
         // (there are at most as many items as primitives).
         const bool keep_bounds = kinds_.size() <= kCullMaxItems;
-        if (!keep_bounds) boxes_ = {};
         std::vector<SphereShape> spheres;
         std::vector<std::uint32_t> sphere_material;
         std::vector<PolygonShape> polygons;
@@ -256,13 +257,13 @@ class WorldBuilder {
                 } else if (ref.kind() == PrimKind::sphere) {
                     if (keep_bounds) {
                         d.sphere_item.push_back(static_cast<std::uint32_t>(d.items.size()));
-                        d.item_bounds.push_back(boxes_[order[k]]);
+                        d.item_bounds.push_back(small_boxes_[order[k]]);
                     }
                     d.items.push_back(PrimRef::make(PrimKind::sphere, spheres.size()));
                     spheres.push_back(d.spheres[i]);
                     sphere_material.push_back(d.sphere_material[i]);
                 } else if (ref.kind() == PrimKind::polygon) {
-                    if (keep_bounds) d.item_bounds.push_back(boxes_[order[k]]);
+                    if (keep_bounds) d.item_bounds.push_back(small_boxes_[order[k]]);
                     d.items.push_back(PrimRef::make(PrimKind::polygon, polygons.size()));
                     polygons.push_back(d.polygons[i]);
                     polygon_material.push_back(d.polygon_material[i]);
@@ -314,7 +315,6 @@ class WorldBuilder {
         d.info.triangles = triangles_.size();
         triangles_ = {};
         vertices_ = {};
-        boxes_ = {};
         kinds_ = {};
         d.info.primitives = d.items.size();
         d.info.bvh_nodes = d.bvh.nodes().size();
@@ -356,8 +356,11 @@ class WorldBuilder {
     LargeVector<PendingTriangle> triangles_;
     LargeVector<Vec3> vertices_;       // the triangles' corners, in world coordinates
     std::vector<Aabb> object_bounds_;  // per object: the box of its triangles
-    LargeVector<Aabb> boxes_;          // per primitive, in the order added
-    LargeVector<PrimRef> kinds_;       // per primitive, in the order added
+    // Per primitive, in the order added: its box for the BVH (grouped: a triangle), and on a
+    // world small enough to keep its items' boxes (kCullMaxItems) the double box too.
+    LargeVector<BvhItem> items_;
+    std::vector<Aabb> small_boxes_;
+    LargeVector<PrimRef> kinds_;  // per primitive, in the order added
     std::uint32_t object_ = 0;
     std::uint64_t dropped_ = 0;
 };

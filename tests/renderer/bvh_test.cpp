@@ -50,12 +50,12 @@ std::size_t check_node(const Bvh& bvh, const std::vector<Aabb>& boxes, std::uint
         EXPECT_LE(n.count, Bvh::kMaxLeaf);
         for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
             ++seen[bvh.order()[i]];
-            EXPECT_TRUE(contains(n.bounds, boxes[bvh.order()[i]]));
+            EXPECT_TRUE(contains(n.bounds(), boxes[bvh.order()[i]]));
         }
         return n.count;
     }
-    EXPECT_TRUE(contains(n.bounds, bvh.nodes()[node + 1].bounds));
-    EXPECT_TRUE(contains(n.bounds, bvh.nodes()[n.index].bounds));
+    EXPECT_TRUE(contains(n.bounds(), bvh.nodes()[node + 1].bounds()));
+    EXPECT_TRUE(contains(n.bounds(), bvh.nodes()[n.index].bounds()));
     return check_node(bvh, boxes, node + 1, seen) + check_node(bvh, boxes, n.index, seen);
 }
 
@@ -90,8 +90,8 @@ TEST(Bvh, ThreadsBuildTheSameTree) {
         bool same = true;
         for (std::size_t i = 0; i < one.nodes().size() && same; ++i) {
             const BvhNode &a = one.nodes()[i], &b = many.nodes()[i];
-            same = a.index == b.index && a.count == b.count && a.bounds.lo == b.bounds.lo &&
-                   a.bounds.hi == b.bounds.hi;
+            same = a.index == b.index && a.count == b.count && a.bounds().lo == b.bounds().lo &&
+                   a.bounds().hi == b.bounds().hi;
         }
         EXPECT_TRUE(same) << threads;
     }
@@ -128,7 +128,7 @@ TEST(Bvh, BoxesBeyondFloatRangeStillSplit) {
     }
     const Bvh bvh = Bvh::build(boxes);
     expect_each_item_once(bvh, boxes);
-    EXPECT_EQ(bvh.nodes()[0].bounds.hi.x, kInf);  // rounded outward, past float's range
+    EXPECT_EQ(bvh.nodes()[0].bounds().hi.x, kInf);  // rounded outward, past float's range
 }
 
 TEST(Bvh, CollapsedTreeCoversEveryLeafOnce) {
