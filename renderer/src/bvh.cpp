@@ -27,21 +27,19 @@ float items_cost(std::uint32_t grouped, std::uint32_t single) {
 // lopsided the SAH's choices would be.
 constexpr int kSahDepthLimit = 64;
 
-using BuildItem = BvhItem;
-
 // The first three lanes of a vector (the fourth of a record holds bits, not a coordinate).
 inline __m128 xyz(__m128 v) {
     return _mm_and_ps(v, _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)));
 }
-inline __m128 load_lo(const BuildItem& b) {
+inline __m128 load_lo(const BvhItem& b) {
     return xyz(_mm_load_ps(b.lo));
 }
-inline __m128 load_hi(const BuildItem& b) {
+inline __m128 load_hi(const BvhItem& b) {
     return xyz(_mm_load_ps(b.hi));
 }
 // Twice the centre of the box, the coordinates clamped to the finite floats first so that a
 // box wider than float's range (+-inf) still has a centre, never NaN.
-inline __m128 centroid2(const BuildItem& b) {
+inline __m128 centroid2(const BvhItem& b) {
     const __m128 big = _mm_set1_ps(std::numeric_limits<float>::max());
     const __m128 lo = _mm_min_ps(_mm_max_ps(load_lo(b), _mm_sub_ps(_mm_setzero_ps(), big)), big);
     const __m128 hi = _mm_min_ps(_mm_max_ps(load_hi(b), _mm_sub_ps(_mm_setzero_ps(), big)), big);
@@ -116,7 +114,7 @@ struct Range {
 
 class Builder {
   public:
-    explicit Builder(LargeVector<BuildItem> items) : items_(std::move(items)) {}
+    explicit Builder(LargeVector<BvhItem> items) : items_(std::move(items)) {}
 
     // The tree is the same whatever the thread count: a node's two children are built at
     // once, each over its own part of the items, and laid out as the one-thread build lays
@@ -214,10 +212,10 @@ class Builder {
     // Fills `node` for the items of `range`: its bounds, and for a leaf its items. Returns
     // where the items split for an inner node (they are partitioned there), 0 for a leaf.
     std::uint32_t split_node(const Range& range, BvhNode& node) {
-        BuildItem* const begin = items_.data() + range.begin;
-        BuildItem* const end = items_.data() + range.end;
+        BvhItem* const begin = items_.data() + range.begin;
+        BvhItem* const end = items_.data() + range.end;
         Box4 bounds, centroids;
-        for (const BuildItem* b = begin; b != end; ++b) {
+        for (const BvhItem* b = begin; b != end; ++b) {
             bounds.extend(load_lo(*b), load_hi(*b));
             const __m128 c = centroid2(*b);
             centroids.extend(c, c);
@@ -243,7 +241,7 @@ class Builder {
         for (int a = 1; a < 3; ++a) {
             if (chi[a] - clo[a] > chi[axis] - clo[axis]) axis = a;
         }
-        BuildItem* mid = begin;
+        BvhItem* mid = begin;
         if (chi[axis] - clo[axis] > 0 && range.depth < kSahDepthLimit) {
             const Binner binner(centroids);
             std::uint32_t grouped = 0;
@@ -254,7 +252,7 @@ class Builder {
             }
             if (split.axis >= 0) {
                 axis = split.axis;
-                mid = std::partition(begin, end, [&](const BuildItem& b) {
+                mid = std::partition(begin, end, [&](const BvhItem& b) {
                     return binner.bin(centroid2(b), axis) <= split.bin;
                 });
             }
@@ -264,7 +262,7 @@ class Builder {
         if (mid == begin || mid == end) {
             // All centroids in one place (or the SAH found nothing): split at the median.
             mid = begin + n / 2;
-            std::nth_element(begin, mid, end, [&](const BuildItem& a, const BuildItem& b) {
+            std::nth_element(begin, mid, end, [&](const BvhItem& a, const BvhItem& b) {
                 const float ca = lane(centroid2(a), axis), cb = lane(centroid2(b), axis);
                 return ca < cb || (ca == cb && a.id < b.id);
             });
@@ -275,12 +273,12 @@ class Builder {
 
     // The best split of the items over the bins of every axis whose centroids spread, all
     // binned in one pass; `grouped` gets the number of grouped items.
-    static Split best_split(const BuildItem* begin, const BuildItem* end, const Binner& binner,
+    static Split best_split(const BvhItem* begin, const BvhItem* end, const Binner& binner,
                             const Box4& bounds, const float* clo, const float* chi,
                             std::uint32_t& grouped) {
         std::array<std::array<Box4, kBins>, 3> bin_box;
         std::array<std::array<std::array<std::uint32_t, 2>, kBins>, 3> bin_count{};
-        for (const BuildItem* b = begin; b != end; ++b) {
+        for (const BvhItem* b = begin; b != end; ++b) {
             const __m128 lo = load_lo(*b), hi = load_hi(*b);
             alignas(16) std::int32_t bin[4];
             _mm_store_si128(reinterpret_cast<__m128i*>(bin), binner.bins(centroid2(*b)));
@@ -324,7 +322,7 @@ class Builder {
         return best;
     }
 
-    LargeVector<BuildItem> items_;
+    LargeVector<BvhItem> items_;
 };
 
 }  // namespace
