@@ -615,7 +615,8 @@ void HttpApi::Impl::speed_accuracy(Response& res) const {
 }
 
 void HttpApi::Impl::metrics_text(Response& res) {
-    const Gauges gauges{jobs.queued(), jobs.running(), streams.load(), jobs.kept()};
+    const Gauges gauges{jobs.queued(), jobs.running(), streams.load(), jobs.kept(),
+                        jobs.accepted()};
     res.set_header("Cache-Control", "no-store");
     res.set_content(metrics.text(gauges), "text/plain; version=0.0.4; charset=utf-8");
 }

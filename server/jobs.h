@@ -169,6 +169,7 @@ class JobManager {
 
     int queued() const { return pool_.queued(); }
     int running() const { return pool_.running(); }
+    std::uint64_t accepted() const { return pool_.accepted(); }
     std::size_t kept();
 
   private:

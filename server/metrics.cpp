@@ -96,6 +96,9 @@ std::string Metrics::text(const Gauges& gauges) const {
            "Rays traced (camera, shadow, reflection, refraction), by every render.");
     out += "tessera_rays_total " + std::to_string(rays_) + "\n";
 
+    header(out, "tessera_renders_accepted_total", "counter",
+           "Renders and jobs accepted (given a slot or a place in the queue).");
+    out += "tessera_renders_accepted_total " + std::to_string(gauges.renders_accepted) + "\n";
     header(out, "tessera_render_queue_length", "gauge", "Renders accepted and waiting for a slot.");
     out += "tessera_render_queue_length " + std::to_string(gauges.queue_length) + "\n";
     header(out, "tessera_renders_in_flight", "gauge", "Renders being traced now.");

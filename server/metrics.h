@@ -20,6 +20,7 @@ struct Gauges {
     int renders_in_flight = 0;
     int event_streams = 0;
     std::size_t jobs_kept = 0;
+    std::uint64_t renders_accepted = 0;  // a counter, read where the gauges are
 };
 
 class Metrics {

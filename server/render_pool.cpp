@@ -30,6 +30,7 @@ RenderPool::Submitted RenderPool::submit(Task task) {
         const Admission a = admission_locked();
         if (a != Admission::accepted) return {a, {}};
         ++queued_;
+        ++accepted_;
     }
     // queued -> started when a thread takes it, or queued -> withdrawn; never both.
     enum : int { kQueued, kStarted, kWithdrawn };
@@ -82,6 +83,11 @@ int RenderPool::queued() const {
 int RenderPool::running() const {
     const std::lock_guard lock(mutex_);
     return running_;
+}
+
+std::uint64_t RenderPool::accepted() const {
+    const std::lock_guard lock(mutex_);
+    return accepted_;
 }
 
 void RenderPool::stop_accepting() {

@@ -6,6 +6,7 @@
 
 #include <boost/asio/thread_pool.hpp>
 #include <chrono>
+#include <cstdint>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -43,6 +44,10 @@ class RenderPool {
 
     int queued() const;   // accepted, not started
     int running() const;  // started, not finished
+    // Accepted since the start, whatever became of them: one count that only grows, so a
+    // reader can wait for it without adding gauges read at different moments (a task that
+    // starts between the reads of queued() and running() is in both).
+    std::uint64_t accepted() const;
 
     // From now on every submit() is refused with `draining`; accepted work still runs.
     void stop_accepting();
@@ -58,6 +63,7 @@ class RenderPool {
     mutable std::condition_variable idle_;
     int queued_ = 0;
     int running_ = 0;
+    std::uint64_t accepted_ = 0;
     bool accepting_ = true;
     boost::asio::thread_pool pool_;  // last: its threads use the members above
 };

@@ -161,12 +161,10 @@ def sigterm_under_load():
     jobs = [submit(server, body) for _ in range(6)]
 
     def accepted():
-        """Renders and jobs the server has taken: tracing, waiting, or ended."""
-        now = metrics(server)
-        ended = sum(now.get(f'tessera_renders_total{{outcome="{outcome}"}}', 0)
-                    for outcome in ("done", "failed", "cancelled"))
-        return (now.get("tessera_renders_in_flight", 0) +
-                now.get("tessera_render_queue_length", 0) + ended)
+        """Renders and jobs the server has taken: tracing, waiting, or ended. One counter:
+        a sum of the gauges and the outcomes, read at different moments, counts a render
+        that moves between them twice (it let this wait end with one render not yet in)."""
+        return metric(server, "tessera_renders_accepted_total")
 
     # Every request in before the signal (a render thread may not have sent its request yet,
     # and one sent after the signal is rightly refused).

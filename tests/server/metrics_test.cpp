@@ -122,7 +122,7 @@ TEST(Metrics, CountsAndBuckets) {
     m.count_render("done", 0.02, 100);
     m.count_render("done", 3.0, 50);
     m.count_render("cancelled", 9.0, 7);
-    const Exposition e = parse_prometheus(m.text({2, 1, 3, 4}));
+    const Exposition e = parse_prometheus(m.text({2, 1, 3, 4, 11}));
     expect_well_formed(e);
     EXPECT_EQ(
         value_of(e, "tessera_http_requests_total", {{"route", "/v1/render"}, {"status", "200"}}),
@@ -140,6 +140,7 @@ TEST(Metrics, CountsAndBuckets) {
     EXPECT_EQ(value_of(e, "tessera_renders_in_flight"), 1);
     EXPECT_EQ(value_of(e, "tessera_event_streams"), 3);
     EXPECT_EQ(value_of(e, "tessera_jobs_kept"), 4);
+    EXPECT_EQ(value_of(e, "tessera_renders_accepted_total"), 11);
 }
 
 TEST(Metrics, ServedAsPrometheusTextAndCountingWhatHappened) {
