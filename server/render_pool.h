@@ -6,8 +6,8 @@
 
 #include <boost/asio/thread_pool.hpp>
 #include <chrono>
-#include <cstdint>
 #include <condition_variable>
+#include <cstdint>
 #include <functional>
 #include <mutex>
 
