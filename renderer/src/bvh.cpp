@@ -78,6 +78,9 @@ struct Split {
 
 // The bin of each axis for a centroid (twice the centre), as four lanes: (c - lo) * scale,
 // truncated, NaN (a zero extent's 0 * inf) to bin 0 and everything past the last bin into it.
+// Clamped before the conversion: a subnormal extent makes `scale` infinite, and then the
+// product is NaN or beyond int's range, which the conversion may not be given (found by
+// fuzz/obj_fuzzer; input kept in tests/fuzz/crashes/obj/, replayed by fuzz_replay_obj).
 struct Binner {
     __m128 lo, scale;
 
