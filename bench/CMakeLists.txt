@@ -52,20 +52,26 @@ if(TESSERA_BUILD_TESTS)
 endif()
 
 # Scaling over 1 and 2 servers of one render thread each, with the time split
-# (bench/scaling.py; README "Rendering on many machines").
+# (bench/scaling.py; docs/distributed.md).
 if(TESSERA_BUILD_TESTS)
     add_test(NAME bench_scaling_runs
              COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scaling.py --quick
                      --tessera $<TARGET_FILE:tessera> --server $<TARGET_FILE:tessera-server>)
 endif()
 
-# 64 clients of mixed renders and jobs for 60 s, three rounds (bench/load_bench.py; README
-# "Reliability and security"); here 4 clients for 2 s, only to prove it runs. It fails on an
+# 64 clients of mixed renders and jobs for 60 s, three rounds (bench/load_bench.py;
+# docs/reliability.md); here 4 clients for 2 s, only to prove it runs. It fails on an
 # answer other than the expected or 503 with Retry-After, and on leaked threads or descriptors.
 if(TESSERA_BUILD_TESTS)
     add_test(NAME bench_load_runs
              COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/load_bench.py
                      --server $<TARGET_FILE:tessera-server> --clients 4 --seconds 2 --rounds 1)
+endif()
+
+# bench/compare.py writes its tables into docs/performance.md: the writer on made-up results.
+if(TESSERA_BUILD_TESTS)
+    add_test(NAME bench_compare_docs
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_docs_check.py)
 endif()
 
 # Speed against accuracy: render time and error against a reference (bench/accuracy.py).

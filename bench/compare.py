@@ -16,7 +16,9 @@
 Peers missing from the machine are installed from Debian (povray, libembree-dev) when this
 runs as root; otherwise their rows are skipped with a note. Results go to DIR (default
 build/bench-results): results.csv, results.json and the table as table.txt. --quick runs
-everything at a tiny size, only to prove that it works (as CI does).
+everything at a tiny size, only to prove that it works (as CI does). --write-docs (a full run
+only) also writes the tables into docs/performance.md between its compare.py markers, stamped
+with the date, the machine and the commit.
 """
 import argparse
 import csv
@@ -33,6 +35,9 @@ import zlib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BUILD = os.path.join(ROOT, "build", "release")
+DOCS = os.path.join(ROOT, "docs", "performance.md")
+DOCS_BEGIN = "<!-- compare.py:begin -->"
+DOCS_END = "<!-- compare.py:end -->"
 SPD_PUBLISHED = {  # scenes/spd/README.md: eye rays that hit, reflected, refracted, shadow
     "balls": (263169, 175095, 0, 954368),
     "teapot": (161120, 225248, 0, 407656),
@@ -219,6 +224,190 @@ def sky_agreement(tessera_image, pov_image, sky):
     return agree / (w * h)
 
 
+def machine_stamp(build_note):
+    """Date, machine, system, compiler and commit of this run, as the docs' tables name them."""
+    model, family, avx512 = "unknown CPU", None, False
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                key, value = key.strip(), value.strip()
+                if key == "model name" and model == "unknown CPU":
+                    model = value
+                elif key == "cpu family" and family is None:
+                    family = value
+                elif key == "flags":
+                    avx512 = avx512 or "avx512f" in value.split()
+    except OSError:
+        pass
+    traits = ", ".join(t for t in (f"family {family}" if family else "",
+                                   "AVX-512" if avx512 else "") if t)
+    machine = f"{model} ({traits}), {os.cpu_count()} cores" if traits else \
+        f"{model}, {os.cpu_count()} cores"
+    system = ""
+    try:
+        with open("/etc/os-release") as f:
+            release = dict(l.rstrip("\n").split("=", 1) for l in f if "=" in l)
+        system = " ".join(release.get(k, "").strip('"') for k in ("NAME", "VERSION_ID")).strip()
+    except OSError:
+        pass
+    compiler = ""
+    for found in sorted(__import__("glob").glob(os.path.join(BUILD, "CMakeFiles", "*",
+                                                             "CMakeCXXCompiler.cmake"))):
+        with open(found) as f:
+            text = f.read()
+        cid = re.search(r'set\(CMAKE_CXX_COMPILER_ID "([^"]*)"\)', text)
+        ver = re.search(r'set\(CMAKE_CXX_COMPILER_VERSION "([^"]*)"\)', text)
+        if cid and ver:
+            compiler = f"{'GCC' if cid.group(1) == 'GNU' else cid.group(1)} " \
+                       f"{ver.group(1).split('.')[0]}"
+    commit = "unknown commit"
+    try:
+        head = run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"]).stdout.strip()
+        # The figures belong to the code: the docs file this run writes does not make it dirty.
+        dirty = run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no", "--",
+                     ".", ":(exclude)docs/performance.md"]).stdout.strip()
+        commit = head + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return {"date": time.strftime("%Y-%m-%d"), "machine": machine, "system": system,
+            "compiler": compiler, "commit": commit, "build": build_note}
+
+
+def _sig(x):
+    """Three significant digits, as the docs print times and counts (0.516, 29.8, 163)."""
+    if x >= 100:
+        return f"{x:.0f}"
+    return f"{x:#.3g}".rstrip(".")
+
+
+def _mega(x):
+    return f"{_sig(x / 1e6)} M"
+
+
+def _triangles(n):
+    return f"{n // 1000} k" if n < 1000000 else f"{n / 1e6:g} M"
+
+
+def docs_block(rows, notes, stamp):
+    """The tables of one run as markdown, for docs/performance.md between its markers."""
+    out = [f"Run of `python3 bench/compare.py --write-docs` on {stamp['date']}: "
+           f"{stamp['machine']}, {', '.join(t for t in (stamp['system'], stamp['compiler']) if t)}"
+           f", {stamp['build']}, commit `{stamp['commit']}`.", ""]
+    pov = [r for r in rows if r["comparison"] == "povray"]
+    if pov:
+        out += [f"**Against POV-Ray 3.7** (its own \"Trace Time\"; {pov[0]['size']}, one sample, "
+                "max depth 8):", "",
+                "| scene | threads | Tessera | POV-Ray | ratio | Tessera rays | Tessera rays/s |",
+                "| --- | --- | --- | --- | --- | --- | --- |"]
+        for r in pov:
+            terrain = r["scene"].startswith("terrain")
+            name = (f"terrain of {_triangles(int(r['scene'].split()[1])).replace(' ', '')} "
+                    "triangles (mesh.pov)") if terrain else f"{r['scene']}.json"
+            if "ratio" in r:
+                ratio = f"{r['ratio']:.2f}"
+                if not terrain and r["ratio"] <= 1 / 3:  # the target: a third of POV-Ray's time
+                    ratio = f"**{ratio}**"
+                peer = f"{_sig(r['peer_s'])} s"
+            else:
+                ratio = peer = "-"
+            out.append(f"| {name} | {r['threads']} | {_sig(r['tessera_s'])} s | {peer} | {ratio} "
+                       f"| {_mega(r['rays'])} | {_mega(r['rays_per_s'])} |")
+        out.append("")
+        sky = [r["sky_agreement"] for r in pov if r.get("sky_agreement") is not None]
+        if sky:
+            out.append(f"Sky pixels that agree with POV-Ray's image (the lower of the scenes): "
+                       f"{100 * min(sky):.1f}%.")
+        walls = [r for r in pov if r["scene"] == "whitted" and "peer_wall_s" in r]
+        if walls:
+            w = max(walls, key=lambda r: r["threads"])
+            out.append(f"Wall time of the whole program, whitted, {w['threads']} threads: "
+                       f"`tessera render` {_sig(w['tessera_wall_s'])} s, `povray` "
+                       f"{_sig(w['peer_wall_s'])} s.")
+        out.append("")
+    emb = [r for r in rows if r["comparison"] == "embree"]
+    if emb:
+        out += ["**Against Embree 3** (the same rays over the terrain; ratio = Tessera time / "
+                "Embree time):", "",
+                "| triangles | threads | Tessera | Embree 1-ray | ratio | Embree 16-ray | ratio "
+                "| build (Tessera / Embree HQ) | bytes/triangle (Tessera / Embree) |",
+                "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        seen = set()
+        for r in emb:
+            n = int(r["scene"].split()[1])
+            first = n not in seen  # the build is the same for every thread count
+            seen.add(n)
+            bold = lambda v: f"**{v:.2f}**" if v < 1 else f"{v:.2f}"
+            build = f"{_sig(r['build_s'])} s ({r['build_ratio']:.2f}x)" if first else ""
+            size = (f"{r['bytes_per_triangle']:.0f} / {r['peer_bytes_per_triangle']:.0f}"
+                    if first else "")
+            out.append(f"| {_triangles(n)} | {r['threads']} | {r['tessera_s']:.3f} s | "
+                       f"{r['peer_s']:.3f} s | {bold(r['ratio'])} | {r['peer16_s']:.3f} s | "
+                       f"{bold(r['ratio16'])} | {build} | {size} |")
+        out.append("")
+        w, h = (int(v) for v in emb[0]["size"].split("x"))
+        shadow = max(r["rays"] - w * h for r in emb)
+        hits = [r["hit_mismatch"] for r in emb]
+        occl = [r["occlusion_mismatch"] for r in emb]
+        out.append(f"Answers compared first: hit or miss differs on at most {max(hits)} of "
+                   f"{w * h:,} primary rays; shadow answers on {min(occl)} to {max(occl)} of "
+                   f"about {_mega(shadow)}.")
+        growth = [r for r in rows if r["comparison"] == "growth"]
+        per_ray = [r for r in growth if r["scene"].startswith("time per ray")]
+        builds = [r["ratio"] for r in growth if r["scene"].startswith("build")
+                  and int(r["scene"].split()[-1]) >= 100000]
+        if per_ray:
+            g = per_ray[0]
+            small, large = (int(v) for v in g["scene"].split()[3::2])
+            out.append(f"Time per ray from {_triangles(small).replace(' ', '')} to "
+                       f"{_triangles(large).replace(' ', '')} triangles: {g['ratio']:.2f}x "
+                       f"({g['note'].replace('embree', 'Embree')}x).")
+        if builds:
+            out.append(f"Build: {min(builds):.1f} to {max(builds):.1f} ns per n log2 n triangles "
+                       "from 100k up.")
+        out.append("")
+    png = [r for r in rows if r["comparison"] == "png"]
+    if png:
+        out += [f"**PNG encoding** of whitted at {png[0]['size']}, against its trace:", "",
+                "| threads | encoding | trace | share |", "| --- | --- | --- | --- |"]
+        out += [f"| {r['threads']} | {_sig(1000 * r['tessera_s'])} ms | {_sig(r['trace_s'])} s | "
+                f"{100 * r['share']:.1f}% |" for r in png]
+        out.append("")
+    spd = [r for r in rows if r["comparison"] == "spd"]
+    if spd:
+        out += ["**The SPD scenes** under `--spd`:", "",
+                "| scene | threads | time | rays | ray counts within |", "| --- | --- | --- | --- | --- |"]
+        out += [f"| {r['scene']} | {r['threads']} | {_sig(r['tessera_s'])} s | {_mega(r['rays'])} "
+                f"| {100 * r['count_error']:.1f}% |" for r in spd]
+        out += ["", "| scene | | eye rays that hit | reflected | refracted | shadow |",
+                "| --- | --- | --- | --- | --- | --- |"]
+        done = set()
+        for r in spd:
+            if r["scene"] in done:
+                continue  # the counts do not depend on the threads
+            done.add(r["scene"])
+            out.append(f"| {r['scene']} | published | " + " | ".join(f"{c:,}" for c in r["published"])
+                       + " |")
+            out.append("| | Tessera | " + " | ".join(f"{c:,}" for c in r["counts"]) + " |")
+        out.append("")
+    out += [f"Note: {n}." for n in notes]
+    while out and out[-1] == "":
+        out.pop()
+    return "\n".join(out) + "\n"
+
+
+def write_docs(path, block):
+    """Replaces what lies between the markers in `path` by `block`; the rest is untouched."""
+    with open(path) as f:
+        text = f.read()
+    begin, end = text.find(DOCS_BEGIN), text.find(DOCS_END)
+    if begin < 0 or end < begin:
+        raise SystemExit(f"{path}: no {DOCS_BEGIN} ... {DOCS_END} to write the tables between")
+    text = text[:begin + len(DOCS_BEGIN)] + "\n" + block + text[end:]
+    with open(path, "w") as f:
+        f.write(text)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="tiny sizes, to prove it runs")
@@ -228,7 +417,11 @@ def main():
     ap.add_argument("--no-build", action="store_true",
                     help="use the programs already built (for ctest)")
     ap.add_argument("--build-dir", default=BUILD, help="the build to use (default build/release)")
+    ap.add_argument("--write-docs", action="store_true",
+                    help="write the tables into docs/performance.md (full runs only)")
     args = ap.parse_args()
+    if args.write_docs and args.quick:
+        ap.error("--write-docs records a full run; --quick's tiny sizes would replace its figures")
     globals()["BUILD"] = os.path.abspath(args.build_dir)
     threads = [int(t) for t in args.threads.split(",")]
     size = args.size or ("64x36" if args.quick else "1920x1080")
@@ -412,6 +605,11 @@ def main():
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         w.writerows(rows)
+    if args.write_docs:
+        build_note = ("the profile-guided release build of scripts/build-release.sh"
+                      if not args.no_build else f"the build in {os.path.relpath(BUILD, ROOT)}")
+        write_docs(DOCS, docs_block(rows, notes, machine_stamp(build_note)))
+        print(f"wrote the tables into {os.path.relpath(DOCS, ROOT)}")
     return 0
 
 

@@ -7,7 +7,7 @@ client's --stats (summed over tiles): tracing and encoding (the servers' X-Rende
 X-Encode-Ms), transfer (each request's time less those two: the network, HTTP, the scene's
 parsing and BVH build on the server, and queueing), and stitching (decoding and pasting on
 the client). Also what a tile costs on the wire (the scene up, the PNG down) and the fixed
-cost of one request (a 1 x 1 region), from which README's plan for 100 machines is drawn.
+cost of one request (a 1 x 1 region), from which the plan for 100 machines (docs/distributed.md) is drawn.
 
     bench/scaling.py --tessera build/release/client/tessera \
                      --server build/release/server/tessera-server [--quick] [--json OUT]

@@ -15,7 +15,7 @@
 #    build's byte for byte: the profile may move branches and inlining, never the arithmetic.
 #
 # The profile is made again only when the instrumented build changed (about 30 s); whitted
-# at 1920x1080 then traces about 8% faster than without it (README, "Speed").
+# at 1920x1080 then traces about 8% faster than without it (docs/architecture.md, "Fast").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
