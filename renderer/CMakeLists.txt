@@ -24,6 +24,7 @@ add_library(tessera_renderer STATIC
     src/shading.cpp
     src/tiles.cpp
     src/validate.cpp
+    src/work_estimate.cpp
     src/world.cpp
 )
 add_library(tessera::renderer ALIAS tessera_renderer)

@@ -47,8 +47,8 @@ class Bvh {
 
     // Builds over the items' boxes. Item i of the leaves is boxes[order()[i]]. Items marked
     // in `grouped` (none if it is empty) are tested four at a time, which the surface area
-    // heuristic takes into account. Subtrees are built on up to `threads` threads (0: twice
-    // the hardware's); the tree is the same for any count.
+    // heuristic takes into account. Subtrees are built on up to `threads` threads, the calling
+    // one included (0: twice the hardware's); the tree is the same for any count.
     static Bvh build(std::span<const Aabb> boxes, const std::vector<bool>& grouped = {},
                      unsigned threads = 0);
     // The same over items made already (item i with id i), taken over by the build.

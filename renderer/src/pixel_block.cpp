@@ -99,8 +99,9 @@ Point2 camera_sample(const RenderSettings& s, const PixelEstimate& p, std::uint3
 }
 
 // Traces the camera samples `first` .. `first + count - 1` of batch `batch` of the pixels
-// `active` (at most a block), one packet per sample index.
-void add_samples(const WorldData& w, Tracer& tracer, PixelEstimate* const* active, int n_active,
+// `active` (at most a block), one packet per sample index; false once the tracer was
+// cancelled (the estimates then meaningless).
+bool add_samples(const WorldData& w, Tracer& tracer, PixelEstimate* const* active, int n_active,
                  std::uint32_t first, std::uint32_t count, std::uint64_t batch, bool track) {
     Ray rays[kBlockSide * kBlockSide];
     Hit hits[kBlockSide * kBlockSide];
@@ -126,15 +127,18 @@ void add_samples(const WorldData& w, Tracer& tracer, PixelEstimate* const* activ
         Color colors[kBlockSide * kBlockSide];
         std::uint64_t traced[kBlockSide * kBlockSide];
         tracer.shade_camera(rays, hit_of, keys, n_active, colors, traced);
+        if (tracer.stop_after(n_active)) return false;
         for (int i = 0; i < n_active; ++i) {
             active[i]->add(colors[i], track);
             active[i]->rays += traced[i];
         }
     }
+    return true;
 }
 
-// The first batch (`samples`) of each pixel of the block at (x0, y0), width x height.
-void first_batch(const WorldData& w, Tracer& tracer, int x0, int y0, int width, int height,
+// The first batch (`samples`) of each pixel of the block at (x0, y0), width x height; false
+// once cancelled.
+bool first_batch(const WorldData& w, Tracer& tracer, int x0, int y0, int width, int height,
                  PixelEstimate* pixels) {
     PixelEstimate* active[kBlockSide * kBlockSide];
     const int count = width * height;
@@ -142,15 +146,16 @@ void first_batch(const WorldData& w, Tracer& tracer, int x0, int y0, int width, 
         pixels[i].start(w.settings, x0 + i % width, y0 + i / width);
         active[i] = &pixels[i];
     }
-    add_samples(w, tracer, active, count, 0, static_cast<std::uint32_t>(w.settings.samples), 0,
-                w.settings.adaptive.has_value());
+    return add_samples(w, tracer, active, count, 0, static_cast<std::uint32_t>(w.settings.samples),
+                       0, w.settings.adaptive.has_value());
 }
 
 // Adaptive sampling of a block's pixels after their first batch, given each one's prior
 // variance: rounds of one batch for every pixel not yet settled, traced as packets. The
 // pixels of a block go in step (same count each round), so each batch is one packet per
-// sample index; which pixels take part changes nothing in each pixel's own samples.
-void refine(const WorldData& w, Tracer& tracer, PixelEstimate* pixels, const double* prior,
+// sample index; which pixels take part changes nothing in each pixel's own samples. False
+// once cancelled.
+bool refine(const WorldData& w, Tracer& tracer, PixelEstimate* pixels, const double* prior,
             int count) {
     const RenderSettings& s = w.settings;
     const int limit = s.adaptive->max_samples;
@@ -176,11 +181,12 @@ void refine(const WorldData& w, Tracer& tracer, PixelEstimate* pixels, const dou
         for (int i = 0; i < count; ++i) {
             if (!settled(pixels[i], prior[i])) active[n_active++] = &pixels[i];
         }
-        if (n_active == 0) return;
+        if (n_active == 0) return true;
         const auto first = static_cast<std::uint32_t>(active[0]->n);
         const auto batch_count =
             static_cast<std::uint32_t>(std::min(s.samples, limit - active[0]->n));
-        add_samples(w, tracer, active, n_active, first, batch_count, batch, true);
+        if (!add_samples(w, tracer, active, n_active, first, batch_count, batch, true))
+            return false;
     }
 }
 
@@ -207,7 +213,7 @@ bool estimate_area(const WorldData& w, Tracer& tracer, const Region& area,
             const int h = std::min(kSide, area.y + area.height - y);
             for (int x = area.x; x < area.x + area.width; x += kSide) {
                 const int wd = std::min(kSide, area.x + area.width - x);
-                first_batch(w, tracer, x, y, wd, h, block);
+                if (!first_batch(w, tracer, x, y, wd, h, block)) return false;
                 for (int i = 0; i < wd * h; ++i) {
                     out[(y - area.y + i / wd) * area.width + x - area.x + i % wd] =
                         block[i].sum / block[i].n;
@@ -229,7 +235,7 @@ bool estimate_area(const WorldData& w, Tracer& tracer, const Region& area,
         const int h = std::min(kSide, y1 - y);
         for (int x = x0; x < x1; x += kSide) {
             const int wd = std::min(kSide, x1 - x);
-            first_batch(w, tracer, x, y, wd, h, block);
+            if (!first_batch(w, tracer, x, y, wd, h, block)) return false;
             for (int i = 0; i < wd * h; ++i)
                 firsts[(y - y0 + i / wd) * ring_width + x - x0 + i % wd] = block[i];
         }
@@ -256,7 +262,7 @@ bool estimate_area(const WorldData& w, Tracer& tracer, const Region& area,
                     }
                 }
             }
-            refine(w, tracer, block, prior, wd * h);
+            if (!refine(w, tracer, block, prior, wd * h)) return false;
             for (int i = 0; i < wd * h; ++i) {
                 out[(y - area.y + i / wd) * area.width + x - area.x + i % wd] =
                     block[i].sum / block[i].n;

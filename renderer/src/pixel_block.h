@@ -33,8 +33,8 @@ inline constexpr int kBlockSide = 4;
 // as they grow. The neighbours' first batches are pure functions of their coordinates, and a
 // pixel's ray counts of its own samples, so the estimate stays a pure function of the pixel.
 //
-// Returns false, with `out` incomplete, when `cancel` was set (it is checked before each row
-// of blocks).
+// Returns false, with `out` incomplete, when `cancel` was set: it is checked before each row
+// of blocks, and `tracer` (made with the same flag) reads it every few thousand rays.
 bool estimate_area(const WorldData& world, Tracer& tracer, const Region& area,
                    const std::atomic<bool>* cancel, Color* out);
 

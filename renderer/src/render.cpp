@@ -61,9 +61,9 @@ RenderResult render(const World& world, const RenderOptions& options) {
 
     detail::run_tiles(tiles.size(), threads, [&](std::size_t index, int worker) {
         const Region& tile = tiles[index];
-        detail::Tracer tracer(w, worker_stats[worker].stats);
+        detail::Tracer tracer(w, worker_stats[worker].stats, options.cancel);
         // Blocks of 4 x 4 pixels, whose camera rays are traced as packets; the cancel flag is
-        // checked before each row of blocks.
+        // checked before each row of blocks and every Tracer::kCancelInterval rays.
         std::vector<Color> pixels(static_cast<std::size_t>(tile.width) * tile.height);
         if (!detail::estimate_area(w, tracer, tile, options.cancel, pixels.data())) {
             cancelled = true;

@@ -82,16 +82,22 @@ bool block_shadow_packets_pay(const WorldData& w) {
                         [](const LightSource& l) { return l.area; });
 }
 
-Tracer::Tracer(const WorldData& world, RenderStats& stats)
+Tracer::Tracer(const WorldData& world, RenderStats& stats, const std::atomic<bool>* cancel)
     : world_(world),
       stats_(stats),
       hints_(world.lights.size()),
-      block_shadow_packets_(block_shadow_packets_pay(world)) {
+      block_shadow_packets_(block_shadow_packets_pay(world)),
+      cancel_(cancel),
+      interval_(static_cast<int>(
+          std::max<std::size_t>(1, kCancelInterval / (1 + world.planes.size() / 32)))) {
     std::uint32_t most = 1, most_probes = 0;
+    std::uint64_t point_cost = 0;
     for (const LightSource& l : world.lights) {
+        point_cost += l.samples;
         most = std::max(most, l.samples);
         most_probes = std::max(most_probes, l.probe_side * l.probe_side);
     }
+    point_cost_ = static_cast<int>(std::min<std::uint64_t>(point_cost, kCancelInterval));
     probe_rays_.resize(most_probes);
     probe_tmax_.resize(most_probes);
     probe_shadow_.resize(most_probes);
@@ -100,6 +106,12 @@ Tracer::Tracer(const WorldData& world, RenderStats& stats)
     shadow_tmax_.resize(most);
     shadow_n_dot_l_.resize(most);
     shadow_.resize(most);
+}
+
+bool Tracer::stop_now() {
+    if (!stopped_) stopped_ = cancel_ && cancel_->load(std::memory_order_relaxed);
+    countdown_ = stopped_ ? 0 : interval_;
+    return stopped_;
 }
 
 Color Tracer::trace_camera(const Ray& ray, const SampleKey& key) {
@@ -148,6 +160,8 @@ void Tracer::shade_camera(const Ray* rays, const Hit* const* hits, const SampleK
     double block_tmax[kPacketSize], block_n_dot_l[kPacketSize];
     Color block_shadow[kPacketSize];
     int owner[kPacketSize];
+    // Counted toward the cancel flag's next read, with no branch here (as in direct()).
+    countdown_ -= n_lit * point_cost_;
     for (std::size_t li = 0; li < world_.lights.size(); ++li) {
         const LightSource& light = world_.lights[li];
         int n_rays = 0;
@@ -184,6 +198,9 @@ void Tracer::shade_camera(const Ray* rays, const Hit* const* hits, const SampleK
 
 Color Tracer::trace(const Ray& ray, const Surface& from, int depth, double weight,
                     const SampleKey& key) {
+    // Once cancelled, every ray returns at once: a tree of 2^depth rays unwinds in `depth`
+    // steps.
+    if (stop_after(1)) return world_.settings.background;
     Hit hit;
     // A ray into a sphere (refracted into glass, reflected inside it) tests only the sphere,
     // what its box touches and the planes, instead of walking the BVH: whitted.json at
@@ -261,6 +278,10 @@ Color Tracer::direct(const Surface& s, const Vec3& n, const Vec3& view, const Ma
     // How far the rays' origins lie from the point they are aimed from: what the culls of a
     // small world allow for (two square roots a point, wasted on a world without them).
     const double slack = world_.item_bounds.empty() ? 0 : from.spread(s.point);
+    // The lights' loops, patterns and shadow rays count at once toward the cancel flag's next
+    // read, traced or not. Not read here: a branch out of this loop made whitted.json at
+    // 1920x1080 4% slower.
+    countdown_ -= point_cost_;
     for (std::size_t li = 0; li < world_.lights.size(); ++li) {
         const LightSource& light = world_.lights[li];
         if (light.area) {
@@ -325,6 +346,8 @@ void Tracer::shadow_factors(const Ray* rays, const double* tmax, int count, Bloc
                             Color* out) {
     for (int first = 0; first < count; first += kPacketSize) {
         const int n_rays = std::min(kPacketSize, count - first);
+        // Cancelled: the factors left are as meaningless as the colour they go into.
+        if (first > 0 && (first & kCheckEvery) == 0 && stop_now()) return;
         if (n_rays == 1) {
             out[first] = transmittance(world_, rays[first], tmax[first], hint);
         } else {

@@ -3,6 +3,7 @@
 // max_depth, each child ray only when its weight is at least min_weight.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -44,8 +45,18 @@ bool block_shadow_packets_pay(const WorldData& w);
 class Tracer {
   public:
     // Counts every ray it traces into `stats`. One Tracer per thread: it keeps scratch space
-    // and per-light shadow hints, which change the speed but never the result.
-    Tracer(const WorldData& world, RenderStats& stats);
+    // and per-light shadow hints, which change the speed but never the result. `cancel`, when
+    // set, is read every kCancelInterval rays: once it is seen, the Tracer traces nothing more
+    // (every ray then returns at once, its colour meaningless) and stop_after() is true.
+    Tracer(const WorldData& world, RenderStats& stats, const std::atomic<bool>* cancel = nullptr);
+
+    // Rays between two reads of the cancel flag: well under a millisecond of tracing, so that a
+    // render stops soon after the flag is set even inside one pixel's ray tree. Fewer where
+    // each ray is dearer: every ray tests every plane (they are not in the BVH). A shading
+    // point counts as many rays as its lights have samples, and shadow rays traced as packets
+    // read the flag every kCheckEvery + 1 rays too (a light of many samples).
+    static constexpr int kCancelInterval = 1024;
+    static constexpr int kCheckEvery = 63;
 
     // Colour seen along a camera ray, its random choices named by `key`.
     Color trace_camera(const Ray& ray, const SampleKey& key);
@@ -65,6 +76,9 @@ class Tracer {
 
     // Rays traced so far, of every kind.
     std::uint64_t rays() const { return stats_.rays(); }
+
+    // Counts `rays` toward the next read of the cancel flag; true once the flag was seen.
+    bool stop_after(int rays) { return (countdown_ -= rays) <= 0 && stop_now(); }
 
   private:
     // What shading a hit needs of its material and of the ray's side of the surface.
@@ -105,6 +119,9 @@ class Tracer {
     bool probes_agree(const Surface& s, const RayOrigins& from, const Vec3& n,
                       const LightSource& light, BlockerHint& hint, Color& agreed);
 
+    // Reads the cancel flag (the countdown has run out); true once it was seen.
+    bool stop_now();
+
     const WorldData& world_;
     RenderStats& stats_;
     std::vector<BlockerHint> hints_;  // per light
@@ -120,6 +137,12 @@ class Tracer {
     std::vector<Ray> probe_rays_;
     std::vector<double> probe_tmax_;
     std::vector<Color> probe_shadow_;
+    // Cancellation.
+    const std::atomic<bool>* cancel_;
+    int interval_;                     // kCancelInterval, less for many planes
+    int point_cost_ = 0;               // a shading point's light samples, at most the interval
+    int countdown_ = kCancelInterval;  // rays left before the next read of the flag
+    bool stopped_ = false;             // the flag was seen: the countdown stays run out
 };
 
 }  // namespace tessera::detail

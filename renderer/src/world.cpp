@@ -27,7 +27,8 @@ void reserve_more(Vector& v, std::size_t extra) {
 
 class WorldBuilder {
   public:
-    explicit WorldBuilder(const Scene& scene) : scene_(scene), d_(std::make_unique<WorldData>()) {}
+    WorldBuilder(const Scene& scene, unsigned threads)
+        : scene_(scene), threads_(threads), d_(std::make_unique<WorldData>()) {}
 
     std::unique_ptr<WorldData> build() {
         d_->image = scene_.image;
@@ -234,7 +235,7 @@ class WorldBuilder {
             std::frexp(reach, &exponent_of[o]);                     // reach < 2^exponent
             reach_of[o] = float_up(next_up(std::ldexp(reach, -exponent_of[o])));
         }
-        const Bvh bvh2 = Bvh::build(std::move(items_));
+        const Bvh bvh2 = Bvh::build(std::move(items_), threads_);
         // A small world keeps its items' boxes for the bundle culls and the light buffers
         // (there are at most as many items as primitives).
         const bool keep_bounds = kinds_.size() <= kCullMaxItems;
@@ -351,6 +352,7 @@ class WorldBuilder {
     static constexpr std::uint32_t kNoAnchor = 0xffffffffu;
 
     const Scene& scene_;
+    unsigned threads_;  // for the BVH build (0: its own default)
     std::unique_ptr<WorldData> d_;
     std::map<std::string, std::uint32_t> named_;
     LargeVector<PendingTriangle> triangles_;
@@ -368,10 +370,10 @@ class WorldBuilder {
 }  // namespace
 }  // namespace detail
 
-World::World(const Scene& scene) {
+World::World(const Scene& scene, int threads) {
     const auto start = std::chrono::steady_clock::now();
     if (auto error = validate(scene)) throw SceneException(std::move(*error));
-    auto data = detail::WorldBuilder(scene).build();
+    auto data = detail::WorldBuilder(scene, static_cast<unsigned>(std::max(0, threads))).build();
     data->info.build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     data_ = std::move(data);

@@ -18,11 +18,16 @@ inline std::string read_file(const std::string& path) {
     return s.str();
 }
 
+// The JSON scene at `path`; fails the test if it does not parse.
+inline Scene read_scene(const std::string& path) {
+    auto parsed = parse_scene(read_file(path));
+    EXPECT_TRUE(parsed.has_value()) << path << ": " << (parsed ? "" : parsed.error().message);
+    return parsed ? std::move(parsed).value() : Scene{};
+}
+
 // The scene in scenes/NAME.json; fails the test if it does not parse.
 inline Scene example_scene(const std::string& name) {
-    auto parsed = parse_scene(read_file(std::string(TESSERA_SCENES_DIR) + "/" + name + ".json"));
-    EXPECT_TRUE(parsed.has_value()) << name << ": " << (parsed ? "" : parsed.error().message);
-    return parsed ? std::move(parsed).value() : Scene{};
+    return read_scene(std::string(TESSERA_SCENES_DIR) + "/" + name + ".json");
 }
 
 }  // namespace tessera::testing

@@ -36,10 +36,11 @@ struct RenderStats {
 using TileCallback = std::function<void(const Region& tile, const Image& image)>;
 
 struct RenderOptions {
-    std::optional<Region> region;               // default: the whole image
-    int threads = 0;                            // 0: one per hardware thread
-    int tile_size = 32;                         // side of the square tiles, in pixels
-    const std::atomic<bool>* cancel = nullptr;  // checked before each tile row
+    std::optional<Region> region;  // default: the whole image
+    int threads = 0;               // 0: one per hardware thread
+    int tile_size = 32;            // side of the square tiles, in pixels
+    // Read every few thousand rays, inside a pixel too: render() returns soon after it is set.
+    const std::atomic<bool>* cancel = nullptr;
     TileCallback on_tile;
 };
 

@@ -24,8 +24,10 @@ struct WorldInfo {
 
 class World {
   public:
-    // Builds the world. Throws SceneException if the scene breaks a rule of validate().
-    explicit World(const Scene& scene);
+    // Builds the world on at most `threads` threads, the calling one included (0: the BVH
+    // build's default, twice the hardware threads); the world is the same whatever the count.
+    // Throws SceneException if the scene breaks a rule of validate().
+    explicit World(const Scene& scene, int threads = 0);
     ~World();
     World(World&&) noexcept;
     World& operator=(World&&) noexcept;
