@@ -74,6 +74,15 @@ if(TESSERA_BUILD_TESTS)
              COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_docs_check.py)
 endif()
 
+# 100,000 mixed valid and hostile requests, sampling memory, threads and descriptors
+# (bench/soak.py; docs/charts/soak.png); here 2,000, only to prove it runs and its checks hold.
+if(TESSERA_BUILD_TESTS)
+    add_test(NAME bench_soak_runs
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/soak.py $<TARGET_FILE:tessera-server>
+                     --requests 2000 --out ${CMAKE_BINARY_DIR}/bench-soak)
+    set_tests_properties(bench_soak_runs PROPERTIES LABELS bench TIMEOUT 300)
+endif()
+
 # Speed against accuracy: render time and error against a reference (bench/accuracy.py).
 add_executable(accuracy_bench accuracy_bench.cpp image_metrics.cpp)
 target_include_directories(accuracy_bench PRIVATE ${STB_INCLUDE_DIR})

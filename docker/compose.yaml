@@ -1,10 +1,17 @@
-# Three tessera-server replicas behind nginx (docker/nginx.conf), on http://localhost:8080.
+# Three tessera-server replicas behind nginx (docker/nginx.conf), on http://localhost:8080:
+# published on this machine's loopback only (127.0.0.1). Every replica takes the bearer
+# tokens of the secret `tessera_tokens` (docker/tokens.txt unless TESSERA_TOKENS names another
+# file; one token a line, docs/http-api.md "Tokens"). Make it once, then start:
 #
+#   openssl rand -hex 32 > docker/tokens.txt                (docker/.gitignore keeps it out)
 #   docker compose -f docker/compose.yaml up --build        (from the repository's root)
 #   podman-compose -f docker/compose.yaml up --build
 #
 # Renders go to the replica with the fewest in flight and are retried on another when one
-# fails; the client sees one server: `tessera render SCENE --server http://localhost:8080`.
+# fails; the client sees one server:
+#   tessera render SCENE --server http://localhost:8080 --token "$(head -n1 docker/tokens.txt)"
+# To serve other machines, publish "8080:8080" instead: the tokens are then what keeps others
+# out. After changing the file: `docker compose -f docker/compose.yaml kill -s HUP` re-reads it.
 name: tessera
 
 x-server: &server
@@ -19,6 +26,8 @@ x-server: &server
     # what the client waits on, and the balancer spreads the tiles.
     TESSERA_MAX_CONCURRENT: "1"
     TESSERA_DRAIN_TIMEOUT_S: "30"
+    TESSERA_TOKEN_FILE: /run/secrets/tessera_tokens
+  secrets: [tessera_tokens]
   # Longer than the drain: SIGTERM lets the renders in flight finish.
   stop_grace_period: 40s
   healthcheck:
@@ -43,8 +52,12 @@ services:
       target: balancer
     image: localhost/tessera-balancer:latest
     restart: unless-stopped
-    ports: ["8080:8080"]
+    ports: ["127.0.0.1:8080:8080"]
     depends_on:
       server-1: {condition: service_healthy}
       server-2: {condition: service_healthy}
       server-3: {condition: service_healthy}
+
+secrets:
+  tessera_tokens:
+    file: ${TESSERA_TOKENS:-./tokens.txt}

@@ -2,7 +2,8 @@
 # The web page (server/web/), embedded in the binary: web_embed.cmake turns these files into
 # byte arrays at build time, so that GET / needs no file beside the server. index.html first
 # (it is "/"); a file not listed here is not served. The page needs no npm to build.
-set(TESSERA_WEB_FILES index.html style.css favicon.svg app.js editor.js json-text.js chart.js)
+set(TESSERA_WEB_FILES index.html style.css favicon.svg app.js editor.js json-text.js chart.js
+    api.js auth.js event-stream.js)
 list(TRANSFORM TESSERA_WEB_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/web/ OUTPUT_VARIABLE web_paths)
 string(JOIN "," web_list ${TESSERA_WEB_FILES})
 add_custom_command(
@@ -29,15 +30,21 @@ add_library(tessera_server STATIC
     jobs.cpp
     metrics.cpp
     options.cpp
+    origin_check.cpp
     render_pool.cpp
     request_checks.cpp
+    stack_trim.cpp
+    tokens.cpp
     watchdog.cpp)
 add_library(tessera::server ALIAS tessera_server)
 target_include_directories(tessera_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# OpenSSL's libcrypto (SHA-256 and a constant-time compare for the tokens) is there already:
+# Debian's cpp-httplib is built with OpenSSL support and links it.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(tessera_server
     PUBLIC tessera::renderer PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Boost::headers
            Threads::Threads
-    PRIVATE tessera_warnings)
+    PRIVATE OpenSSL::Crypto tessera_warnings)
 target_compile_definitions(tessera_server PRIVATE
     TESSERA_SOURCE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
     TESSERA_SOURCE_CHARTS_DIR="${PROJECT_SOURCE_DIR}/docs/charts")

@@ -44,8 +44,10 @@ std::string format_access_line(const AccessRecord& r) {
     char tail[64];
     std::snprintf(tail, sizeof tail, " %d %lluB %.2fms", r.status,
                   static_cast<unsigned long long>(r.bytes), r.ms);
-    return utc_now() + " " + escaped(r.remote) + " " + escaped(r.method) + " " + escaped(r.target) +
-           tail;
+    std::string line = utc_now() + " " + escaped(r.remote) + " " + escaped(r.method) + " " +
+                       escaped(r.target) + tail;
+    if (!r.token.empty()) line += " token=" + escaped(r.token);
+    return line;
 }
 
 AccessLog::AccessLog(Sink sink) : sink_(std::move(sink)) {

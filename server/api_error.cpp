@@ -2,7 +2,10 @@
 
 #include <httplib.h>
 
+#include <atomic>
+#include <cstdio>
 #include <nlohmann/json.hpp>
+#include <random>
 
 namespace tessera::server {
 
@@ -116,8 +119,29 @@ ApiError client_closed() {
     return make(499, "client_closed", "the client closed the connection before the answer");
 }
 
-ApiError internal(std::string what) {
-    return make(500, "internal", "internal error: " + std::move(what));
+ApiError internal(std::string_view what) {
+    // Ids differ from one process to the next, so that a log line is found by its id alone.
+    static std::atomic<std::uint32_t> next{std::random_device{}()};
+    char id[16];
+    std::snprintf(id, sizeof id, "%08x", next.fetch_add(0x9e3779b9u));
+    std::fprintf(stderr, "tessera-server: internal error %s: %.*s\n", id,
+                 static_cast<int>(what.size()), what.data());
+    return make(500, "internal",
+                std::string("internal error ") + id + " (the server's log has the details)");
+}
+
+ApiError unauthorized(bool token_sent) {
+    ApiError e = make(401, "unauthorized",
+                      token_sent ? "the bearer token is not one this server takes"
+                                 : "this server needs a token: send Authorization: Bearer TOKEN");
+    e.authenticate = true;
+    return e;
+}
+
+ApiError multiple_ranges(std::size_t count) {
+    return make(416, "bad_range",
+                "Range names " + std::to_string(count) +
+                    " ranges: at most one is served (ask for one range, or none)");
 }
 
 ApiError library_status(int status) {
@@ -158,6 +182,7 @@ void write_error(httplib::Response& res, const ApiError& e) {
     res.status = e.status;
     if (e.retry_after_s > 0) res.set_header("Retry-After", std::to_string(e.retry_after_s));
     if (!e.allow.empty()) res.set_header("Allow", e.allow);
+    if (e.authenticate) res.set_header("WWW-Authenticate", "Bearer");
     res.set_header("Cache-Control", "no-store");
     const nlohmann::json body = {{"error", error_object(e)}};
     // Messages can quote the request (an unknown key); bytes that are not UTF-8 are replaced

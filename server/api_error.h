@@ -25,6 +25,7 @@ struct ApiError {
     int column = 0;
     int retry_after_s = 0;  // 503: the Retry-After header
     std::string allow;      // 405: the Allow header
+    bool authenticate = false;  // 401: WWW-Authenticate: Bearer
 };
 
 // A scene the library refused: malformed JSON or NFF is 400, a broken rule 422.
@@ -47,7 +48,13 @@ ApiError too_many_streams(int limit, int retry_after_s);  // --max-streams event
 ApiError draining(int retry_after_s);                     // shutting down: no new work
 ApiError out_of_memory();
 ApiError client_closed();  // only for the log and metrics: nobody is left to read it
-ApiError internal(std::string what);
+// Something that should not happen. `what` (a library's message, which can name files or
+// internals) goes only to standard error, under a short id; the client gets that id alone.
+ApiError internal(std::string_view what);
+// --token-file is set and the request has no valid `Authorization: Bearer TOKEN`.
+ApiError unauthorized(bool token_sent);
+// A Range header of more than one range (multipart answers multiply a body: refused).
+ApiError multiple_ranges(std::size_t count);
 // The error for a status cpp-httplib answered by itself (a request it could not read, a URI
 // too long, an unsupported encoding...), when nothing of ours filled the body.
 ApiError library_status(int status);

@@ -69,12 +69,15 @@ class BoundedStream final : public httplib::Stream {
         deadline_ = Clock::now() + bounds_.read_time;
         header_bytes_ = 0;
         written_ = 0;
+        write_wait_left_ = bounds_.write_time;
         in_headers_ = true;
         return true;
     }
     void headers_done() { in_headers_ = false; }
     bool timed_out() const { return timed_out_; }
     bool headers_too_large() const { return headers_too_large_; }
+    bool write_timed_out() const { return write_timed_out_; }
+    Clock::time_point read_deadline() const { return deadline_; }
     // A request that broke a bound leaves the connection in an unknown place: it is ended.
     bool broken() const { return timed_out_ || headers_too_large_; }
     // Bytes of an answer written for the request.
@@ -83,7 +86,9 @@ class BoundedStream final : public httplib::Stream {
     bool is_readable() const override {
         return begin_ != end_ || wait_ready(sock_, POLLIN, read_wait_ms());
     }
-    bool is_writable() const override { return wait_ready(sock_, POLLOUT, write_timeout_ms_); }
+    bool is_writable() const override {
+        return !write_timed_out_ && wait_ready(sock_, POLLOUT, write_timeout_ms_);
+    }
 
     ssize_t read(char* ptr, std::size_t size) override {
         if (begin_ == end_ && !fill()) return -1;
@@ -100,14 +105,22 @@ class BoundedStream final : public httplib::Stream {
         return static_cast<ssize_t>(n);
     }
 
+    // Sends what the socket takes now (never blocking in send(): a blocking send of a large
+    // buffer would wait for a slow reader without any bound), waiting for room at most one
+    // write timeout at a time and the answer's write time in all.
     ssize_t write(const char* ptr, std::size_t size) override {
-        if (!is_writable()) return -1;
-        ssize_t n;
-        do {
-            n = ::send(sock_, ptr, size, MSG_NOSIGNAL);
-        } while (n < 0 && errno == EINTR);
-        if (n > 0) written_ += static_cast<std::size_t>(n);
-        return n;
+        while (true) {
+            ssize_t n;
+            do {
+                n = ::send(sock_, ptr, size, MSG_NOSIGNAL | MSG_DONTWAIT);
+            } while (n < 0 && errno == EINTR);
+            if (n > 0) {
+                written_ += static_cast<std::size_t>(n);
+                return n;
+            }
+            if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK)) return -1;
+            if (!wait_for_room()) return -1;
+        }
     }
 
     void get_remote_ip_and_port(std::string& ip, int& port) const override {
@@ -125,6 +138,23 @@ class BoundedStream final : public httplib::Stream {
     socket_t socket() const override { return sock_; }
 
   private:
+    // Waits until the socket takes bytes again, counting the wait against the answer's
+    // write time; false when that (or one write's timeout) ran out.
+    bool wait_for_room() {
+        using std::chrono::milliseconds;
+        const auto left = std::chrono::duration_cast<milliseconds>(write_wait_left_).count();
+        if (write_timed_out_ || left <= 0) {
+            write_timed_out_ = true;
+            return false;
+        }
+        const auto start = Clock::now();
+        const bool ready = wait_ready(
+            sock_, POLLOUT, static_cast<int>(std::min<long long>(left, write_timeout_ms_)));
+        write_wait_left_ -= Clock::now() - start;
+        if (write_wait_left_ <= Clock::duration::zero()) write_timed_out_ = true;
+        return ready && !write_timed_out_;
+    }
+
     // A read waits for its timeout, but never past the request's deadline.
     int read_wait_ms() const {
         // Rounded up, so that a wait cut short by the deadline ends at or after it.
@@ -157,6 +187,8 @@ class BoundedStream final : public httplib::Stream {
     bool in_headers_ = true;
     bool timed_out_ = false;
     bool headers_too_large_ = false;
+    bool write_timed_out_ = false;
+    Clock::duration write_wait_left_{};
     std::size_t written_ = 0;
     char buffer_[CPPHTTPLIB_RECV_BUFSIZ];
     std::size_t begin_ = 0, end_ = 0;
@@ -213,6 +245,14 @@ bool BoundedServer::headers_too_large() {
     return t_stream && t_stream->headers_too_large();
 }
 
+Clock::time_point BoundedServer::read_deadline() {
+    return t_stream ? t_stream->read_deadline() : Clock::time_point::max();
+}
+
+bool BoundedServer::write_timed_out() {
+    return t_stream && t_stream->write_timed_out();
+}
+
 bool BoundedServer::process_and_close_socket(socket_t sock) {
     BoundedStream stream(sock, bounds_, to_ms(read_timeout_sec_, read_timeout_usec_),
                          to_ms(write_timeout_sec_, write_timeout_usec_));
@@ -226,7 +266,7 @@ bool BoundedServer::process_and_close_socket(socket_t sock) {
         bool connection_closed = false;
         ok = process_request(stream, left == 1, connection_closed, nullptr);
         if (stream.broken() && stream.written() == 0) write_last_words(stream, bounds_);
-        if (!ok || connection_closed || stream.broken()) break;
+        if (!ok || connection_closed || stream.broken() || stream.write_timed_out()) break;
     }
     t_stream = nullptr;
     if (stream.broken()) linger(sock);

@@ -22,6 +22,10 @@ struct RequestBounds {
     // Request line and header lines together; nginx's default takes 4 lines of 8 KiB, and
     // cpp-httplib refuses any one line over 8 KiB.
     std::size_t header_bytes = 64 << 10;
+    // How long, in all, an answer may wait for its client to take its bytes (every write's
+    // waits added up, not one write's); past it the connection is closed. The time a
+    // streamed answer spends waiting for news (an event stream) does not count.
+    std::chrono::seconds write_time{60};
 };
 
 class BoundedServer : public httplib::Server {
@@ -36,6 +40,10 @@ class BoundedServer : public httplib::Server {
     static bool timed_out();
     // its headers passed bounds.header_bytes.
     static bool headers_too_large();
+    // When reading the request (headers and body) must have ended.
+    static std::chrono::steady_clock::time_point read_deadline();
+    // Its answer ran past bounds.write_time (the connection is then closed).
+    static bool write_timed_out();
 
     const RequestBounds& bounds() const { return bounds_; }
 

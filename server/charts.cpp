@@ -27,7 +27,8 @@ Expected<Charts, std::string> load_charts(const std::string& dir) {
     }
     Charts charts;
     const fs::path file = fs::path(dir) / kSpeedAccuracy;
-    const std::string where = file.string();
+    // The 404 names no path of this machine (the start-up log says which directory).
+    const std::string where = std::string("the charts directory's ") + kSpeedAccuracy;
     if (!fs::exists(file, ec)) {
         charts.missing = "no benchmark data yet: " + where + " does not exist";
         return charts;

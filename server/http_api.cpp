@@ -18,8 +18,11 @@
 #include "job_json.h"
 #include "jobs.h"
 #include "metrics.h"
+#include "origin_check.h"
 #include "parse_budget.h"
 #include "request_checks.h"
+#include "stack_trim.h"
+#include "tokens.h"
 #include "web_assets.h"
 
 namespace tessera::server {
@@ -54,6 +57,16 @@ constexpr int kStreamRetryAfterS = 1;
 constexpr std::chrono::seconds kParseWait{30};
 // Bodies from this size on give the memory of their parse back to the system at once.
 constexpr std::size_t kTrimAfterBytes = 1 << 20;
+// The first bytes of every body are read without a share of the budget, so that small
+// scenes are never held up by large ones (with every worker reading: about 6 MB in all).
+constexpr std::size_t kFreeBodyBytes = 64 << 10;
+// A body of unknown size (chunked, or inflated from gzip) grows its share by this much.
+constexpr std::size_t kBodyShareStep = 1 << 20;
+// Job image answers made or written at once (each may hold one encoded image, up to about
+// 48 MB for a 2000x2000 PFM, until its client has read it or --request-timeout-s ran out);
+// beyond it, 503 busy with Retry-After.
+constexpr int kMaxImageAnswers = 8;
+constexpr int kImageRetryAfterS = 1;
 
 // ---- Routes ----
 
@@ -127,6 +140,8 @@ struct RequestTrace {
     Clock::time_point start;
     std::uint64_t streamed = 0;  // bytes an event stream wrote (its body is not in res.body)
     bool body_read = false;      // the handler read the request's body to its end
+    std::string owner;           // the digest of its valid token (its jobs' owner); "" when none
+    std::string fingerprint;     // the access log's name of its token; "" without --token-file
 };
 thread_local RequestTrace t_trace;
 
@@ -180,7 +195,8 @@ struct HttpApi::Impl {
           jobs(JobSettings{options.max_concurrent, options.max_queue, options.threads,
                            options.render_timeout_s, options.max_jobs, options.job_ttl_s},
                metrics),
-          http(RequestBounds{std::chrono::seconds(options.request_timeout_s)}) {
+          http(RequestBounds{.read_time = std::chrono::seconds(options.request_timeout_s),
+                             .write_time = std::chrono::seconds(options.request_timeout_s)}) {
         configure();
         add_routes();
     }
@@ -191,6 +207,8 @@ struct HttpApi::Impl {
     // Route, method, declared size and (for a render) a free slot: what can be refused
     // before the body is read, both on `Expect: 100-continue` and before routing.
     std::optional<ApiError> precheck(const Request& req) const;
+    // Host, ranges, Origin and token: who may ask anything at all, before the route's checks.
+    std::optional<ApiError> gate(const Request& req) const;
     void open_trace();
 
     // Handlers: each parses, calls, writes; errors go through write_error().
@@ -217,8 +235,13 @@ struct HttpApi::Impl {
     JobManager jobs;
     mutable ParseBudget parse_budget{options.limits.max_body_bytes};  // bodies parsed at once
     std::atomic<int> streams{0};                                      // event streams open
+    std::atomic<int> image_answers{0};  // job image answers being made or written
     std::atomic<int> open_requests{0};  // requests between their headers and the logger
     std::atomic<bool> draining{false};
+    // The tokens of --token-file (nothing: none needed), replaced whole on SIGHUP.
+    mutable std::mutex tokens_mutex;
+    std::shared_ptr<const TokenSet> tokens;
+    const bool loopback = is_loopback_address(options.host);
     BoundedServer http;
     std::thread listener;
     std::once_flag stopped;
@@ -242,7 +265,9 @@ void HttpApi::Impl::configure() {
 
     http.set_expect_100_continue_handler([this](const Request& req, Response& res) {
         open_trace();
-        if (const auto refused = precheck(req)) {
+        std::optional<ApiError> refused = gate(req);
+        if (!refused) refused = precheck(req);
+        if (refused) {
             write_error(res, *refused);
             return refused->status;
         }
@@ -253,6 +278,10 @@ void HttpApi::Impl::configure() {
         // Only POST handlers read bodies; the connection of any other request that came with
         // one is ended after the answer (see the logger), and the answer says so.
         if (req.method != "POST" && has_body(req)) res.set_header("Connection", "close");
+        if (const auto refused = gate(req)) {
+            write_error(res, *refused);
+            return HandlerResponse::Handled;
+        }
         if (req.method == "OPTIONS") {
             if (const Route* route = match_route(req.path)) {
                 res.status = 204;
@@ -274,6 +303,8 @@ void HttpApi::Impl::configure() {
             // A request that broke the bounds of BoundedServer fails its read, which this
             // version answers 400: say what happened, and end the connection.
             const bool broken = BoundedServer::timed_out() || BoundedServer::headers_too_large();
+            // A Range cpp-httplib could not parse (416) cost the same deep parse.
+            if (req.get_header_value("Range").size() > kDeepParseBytes) release_unused_stack();
             if (BoundedServer::timed_out()) {
                 write_error(res, request_timeout(options.request_timeout_s));
             } else if (BoundedServer::headers_too_large()) {
@@ -294,8 +325,7 @@ void HttpApi::Impl::configure() {
         } catch (const std::bad_alloc&) {
             write_error(res, out_of_memory());
         } catch (const std::exception& e) {
-            std::fprintf(stderr, "tessera-server: internal error: %s\n", e.what());
-            write_error(res, internal(e.what()));
+            write_error(res, internal(e.what()));  // logged with an id; the client gets the id
         } catch (...) {
             write_error(res, internal("unknown exception"));
         }
@@ -306,13 +336,14 @@ void HttpApi::Impl::configure() {
         // The logger runs once the answer is written: the moment to end a connection whose
         // request body is still unread.
         if (has_body(req) && !t_trace.body_read) probe_for(req).end_unread(kLinger);
+        const std::string fingerprint = std::move(t_trace.fingerprint);
         if (t_trace.open) {
             ms = std::chrono::duration<double, std::milli>(Clock::now() - t_trace.start).count();
             if (bytes == 0) bytes = t_trace.streamed;
             t_trace = RequestTrace{};
             --open_requests;
         }
-        log.write({req.remote_addr, req.method, req.target, res.status, bytes, ms});
+        log.write({req.remote_addr, req.method, req.target, res.status, bytes, ms, fingerprint});
         const Route* route = match_route(req.path);
         metrics.count_request(route ? route->pattern : "unmatched", res.status);
     });
@@ -323,6 +354,49 @@ void HttpApi::Impl::open_trace() {
     if (t_trace.open) return;  // Expect: 100-continue opened it already
     t_trace = RequestTrace{true, Clock::now(), 0};
     ++open_requests;
+}
+
+std::optional<ApiError> HttpApi::Impl::gate(const Request& req) const {
+    if (loopback) {
+        if (auto refused = check_host(req.get_header_value("Host"), options.allowed_hosts))
+            return refused;
+    }
+    if (req.get_header_value("Range").size() > kDeepParseBytes) release_unused_stack();
+    // cpp-httplib would build a multipart answer of every range, even of an error body, so
+    // the ranges are dropped from the request before the refusal is written.
+    if (req.ranges.size() > 1) {
+        const std::size_t count = req.ranges.size();
+        const_cast<Request&>(req).ranges.clear();  // the Request object itself is not const
+        return multiple_ranges(count);
+    }
+    if (auto refused =
+            check_origin(req.method, req.get_header_value("Origin"),
+                         req.get_header_value("Sec-Fetch-Site"), req.get_header_value("Host"))) {
+        return refused;
+    }
+    std::shared_ptr<const TokenSet> current;
+    {
+        const std::lock_guard lock(tokens_mutex);
+        current = tokens;
+    }
+    if (!current) return std::nullopt;
+    const std::string authorization = req.get_header_value("Authorization");
+    const std::optional<TokenIdentity> who = current->check(authorization);
+    t_trace.owner = who ? who->owner : std::string();
+    t_trace.fingerprint = who ? who->fingerprint : std::string("-");
+    if (who) return std::nullopt;
+    // Probes and the page's own files are open: the page asks for the token on its first 401.
+    const Route* route = match_route(req.path);
+    const auto is_page_file = [route] {
+        for (const Route& r : web_routes()) {
+            if (route == &r) return true;
+        }
+        return false;
+    };
+    const bool open = route == &kHealthz || route == &kReadyz ||
+                      (route == &kMetrics && options.metrics_public) || is_page_file();
+    if (open) return std::nullopt;
+    return unauthorized(!authorization.empty());
 }
 
 std::optional<ApiError> HttpApi::Impl::precheck(const Request& req) const {
@@ -394,10 +468,18 @@ void HttpApi::Impl::add_routes() {
 
 namespace {
 
-// The body, read up to the limit. A request without Content-Length or chunked encoding has
-// no body (RFC 9112); this version would otherwise wait for the connection to close.
+ApiError budget_refusal() {
+    ApiError refused = busy(1);
+    refused.message = "too many large scenes are being read at once; retry after 1 s";
+    return refused;
+}
+
+// The body, read up to the limit, its bytes taken from `share` (of the body budget) as they
+// arrive. A request without Content-Length or chunked encoding has no body (RFC 9112); this
+// version would otherwise wait for the connection to close.
 Expected<std::string, ApiError> read_body(const Request& req, const ContentReader& reader,
-                                          std::uint64_t limit, int timeout_s) {
+                                          std::uint64_t limit, int timeout_s,
+                                          ParseBudget::Share& share) {
     if (req.is_multipart_form_data()) {
         return Unexpected{bad_request(
             "multipart/form-data bodies are not taken: send the scene itself as the body "
@@ -410,25 +492,40 @@ Expected<std::string, ApiError> read_body(const Request& req, const ContentReade
         return std::string{};
     }
     std::string body;
-    if (!chunked) {
+    // The size the body will have, when it says so: its share is then taken at once.
+    std::size_t expected = 0;
+    if (!chunked && !req.has_header("Content-Encoding")) {
         // Already checked against the limit before routing.
         const std::string length = req.get_header_value("Content-Length");
-        std::size_t size = 0;
-        std::from_chars(length.data(), length.data() + length.size(), size);
-        body.reserve(std::min<std::size_t>(size, limit));
+        std::from_chars(length.data(), length.data() + length.size(), expected);
+        expected = std::min<std::size_t>(expected, limit);
     }
+    // Waiting for the budget ends with the request's own time to arrive.
+    const auto wait_until = std::min(Clock::now() + kParseWait, BoundedServer::read_deadline());
     bool over = false;
+    bool refused = false;
     const bool ok = reader([&](const char* data, std::size_t length) {
         // Counted after decompression too (Content-Encoding: gzip), so a small compressed
         // body cannot unpack into a huge one.
-        if (body.size() + length > limit) {
+        const std::size_t total = body.size() + length;
+        if (total > limit) {
             over = true;
             return false;
+        }
+        if (total > kFreeBodyBytes + share.bytes()) {
+            const std::size_t want =
+                std::max({total, expected, body.size() + kBodyShareStep}) - kFreeBodyBytes;
+            if (!share.grow_to(std::min<std::size_t>(want, limit), wait_until)) {
+                refused = true;
+                return false;
+            }
+            if (expected > 0 && body.capacity() < expected) body.reserve(expected);
         }
         body.append(data, length);
         return true;
     });
     if (over) return Unexpected{body_too_large(0, limit)};
+    if (refused) return Unexpected{budget_refusal()};
     if (!ok && BoundedServer::timed_out()) return Unexpected{request_timeout(timeout_s)};
     if (!ok) return Unexpected{bad_request("the body could not be read to its end")};
     t_trace.body_read = true;
@@ -445,14 +542,15 @@ void set_stats_headers(Response& res, const RenderStats& stats, double encode_ms
     res.set_header("X-Samples", std::to_string(stats.samples));
 }
 
-// The image as the answer, streamed from the shared bytes (no copy into the body).
-void write_image(Response& res, const JobImage& image) {
+// The image as the answer, streamed from the shared bytes (no copy into the body); `hold`
+// lives as long as the answer.
+void write_image(Response& res, const JobImage& image, std::shared_ptr<void> hold = nullptr) {
     res.status = 200;
     res.set_header("Cache-Control", "no-store");
     if (image.status.stats) set_stats_headers(res, *image.status.stats, image.status.encode_ms);
     const auto bytes = image.bytes;
     res.set_content_provider(bytes->size(), std::string(image_media_type(image.status.format)),
-                             [bytes](std::size_t offset, std::size_t length, DataSink& sink) {
+                             [bytes, hold](std::size_t offset, std::size_t length, DataSink& sink) {
                                  const std::size_t n = std::min<std::size_t>(length, 1 << 16);
                                  return sink.write(
                                      reinterpret_cast<const char*>(bytes->data()) + offset, n);
@@ -471,13 +569,14 @@ Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(
     const Request& req, const ContentReader& reader) const {
     auto query = parse_render_query(req.params);
     if (!query) return Unexpected{query.error()};
-    auto body = read_body(req, reader, options.limits.max_body_bytes, options.request_timeout_s);
+    // The share taken while reading is kept through the parse, grown to the whole body (the
+    // bytes read without a share included).
+    ParseBudget::Share share = parse_budget.empty_share();
+    auto body =
+        read_body(req, reader, options.limits.max_body_bytes, options.request_timeout_s, share);
     if (!body) return Unexpected{body.error()};
-    const ParseBudget::Share share = parse_budget.take(body->size(), kParseWait);
-    if (!share) {
-        ApiError refused = busy(1);
-        refused.message = "too many large scenes are being read at once; retry after 1 s";
-        return Unexpected{refused};
+    if (!share.grow_to(body->size(), Clock::now() + kParseWait)) {
+        return Unexpected{budget_refusal()};
     }
     auto checked = check_render_request(std::move(query).value(), *body,
                                         req.get_header_value("Content-Type"), options.limits);
@@ -491,6 +590,7 @@ Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(
 void HttpApi::Impl::render(const Request& req, Response& res, const ContentReader& reader) {
     auto request = read_render_request(req, reader);
     if (!request) return write_error(res, request.error());
+    request->owner = t_trace.owner;
     auto started = jobs.start(std::move(request).value(), /*keep=*/false);
     if (!started) return write_error(res, started.error());
     const std::shared_ptr<Job> job = *started;
@@ -508,6 +608,7 @@ void HttpApi::Impl::render(const Request& req, Response& res, const ContentReade
 void HttpApi::Impl::submit_job(const Request& req, Response& res, const ContentReader& reader) {
     auto request = read_render_request(req, reader);
     if (!request) return write_error(res, request.error());
+    request->owner = t_trace.owner;
     auto started = jobs.start(std::move(request).value(), /*keep=*/true);
     if (!started) return write_error(res, started.error());
     const std::shared_ptr<Job> job = *started;
@@ -523,7 +624,8 @@ void HttpApi::Impl::submit_job(const Request& req, Response& res, const ContentR
 
 Expected<std::shared_ptr<Job>, ApiError> HttpApi::Impl::find_job(const Request& req) {
     const std::string id = req.matches.size() > 1 ? req.matches[1].str() : std::string();
-    if (auto job = jobs.find(id)) return job;
+    // Another token's job is answered exactly as one that does not exist: ids cannot be probed.
+    if (auto job = jobs.find(id); job && job->owner() == t_trace.owner) return job;
     return Unexpected{
         not_found("no job " + id + " (never submitted, or finished and forgotten since)")};
 }
@@ -537,8 +639,17 @@ void HttpApi::Impl::job_status(const Request& req, Response& res) {
 void HttpApi::Impl::job_image(const Request& req, Response& res) {
     const auto job = find_job(req);
     if (!job) return write_error(res, job.error());
+    // Counted from before the encode to the end of the answer's writing (or its time limit).
+    if (image_answers.fetch_add(1) >= kMaxImageAnswers) {
+        --image_answers;
+        ApiError refused = busy(kImageRetryAfterS);
+        refused.message = "too many job images are being sent at once; retry after " +
+                          std::to_string(kImageRetryAfterS) + " s";
+        return write_error(res, refused);
+    }
+    const auto slot = std::shared_ptr<void>(nullptr, [this](void*) { --image_answers; });
     const JobImage image = (*job)->image();
-    write_image(res, image);
+    write_image(res, image, slot);
     res.set_header("X-Job-State", std::string(state_name(image.status.state)));
     res.set_header("X-Tiles-Done", std::to_string(image.status.tiles_done));
     res.set_header("X-Tiles-Total", std::to_string(image.status.tiles_total));
@@ -674,6 +785,12 @@ void HttpApi::drain(std::chrono::seconds timeout) {
     while ((i.open_requests > 0 || i.streams > 0) && Clock::now() < deadline)
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     stop();
+}
+
+void HttpApi::set_tokens(TokenSet tokens) {
+    auto next = std::make_shared<const TokenSet>(std::move(tokens));
+    const std::lock_guard lock(impl_->tokens_mutex);
+    impl_->tokens = std::move(next);
 }
 
 void HttpApi::cancel_renders() {

@@ -13,6 +13,7 @@
 #include "charts.h"
 #include "examples.h"
 #include "options.h"
+#include "tokens.h"
 #include "tessera/expected.h"
 
 namespace tessera::server {
@@ -37,6 +38,11 @@ class HttpApi {
     // up to `timeout`, cancel what is left, let answers being written finish, then stop
     // listening. Returns once the listener has stopped.
     void drain(std::chrono::seconds timeout);
+
+    // From now on every route but /healthz, /readyz, the page's files (and /metrics with
+    // --metrics-public) needs `Authorization: Bearer` of one of `tokens`. A later call replaces
+    // the set whole (SIGHUP); renders in flight go on, and a job stays its token's.
+    void set_tokens(TokenSet tokens);
 
     // Cancels every render not yet ended (a drain in a hurry).
     void cancel_renders();

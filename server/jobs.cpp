@@ -1,6 +1,7 @@
 #include "jobs.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <new>
 #include <random>
@@ -76,16 +77,40 @@ JobStatus Job::status() const {
     return status_locked();
 }
 
+std::shared_ptr<const std::vector<std::uint8_t>> Job::current_snapshot_locked() const {
+    // An ended job's snapshot never changes again (tiles are all in, progress_ is gone).
+    if (!snapshot_ || is_final(state_)) return snapshot_;
+    if (snapshot_tiles_ == tiles_done_) return snapshot_;
+    if (Clock::now() - snapshot_at_ < kSnapshotInterval) return snapshot_;
+    return nullptr;
+}
+
 JobImage Job::image() const {
+    {
+        const std::lock_guard lock(mutex_);
+        if (bytes_) return {bytes_, status_locked()};
+        if (auto snapshot = current_snapshot_locked()) return {snapshot, status_locked()};
+    }
+    // One request encodes; those that waited for it here take its snapshot below.
+    const std::lock_guard encoding(encode_mutex_);
     std::unique_lock lock(mutex_);
     if (bytes_) return {bytes_, status_locked()};
+    if (auto snapshot = current_snapshot_locked()) return {snapshot, status_locked()};
     // Not ended (or ended before it started): the tiles so far, on black. Encoded outside the
     // lock, so that the tracer's tile reports do not wait for the encoder.
     Image copy =
         progress_.width() > 0 ? progress_ : Image(request_.region.width, request_.region.height);
     JobStatus status = status_locked();
     lock.unlock();
-    return {share(encode(copy, status.format, transfer_)), std::move(status)};
+    auto bytes = share(encode(copy, status.format, transfer_));
+    copy = Image();
+    metrics_.count_image_encode();
+    lock.lock();
+    if (bytes_) return {bytes_, status_locked()};  // it ended meanwhile: its final image
+    snapshot_ = bytes;
+    snapshot_tiles_ = status.tiles_done;
+    snapshot_at_ = Clock::now();
+    return {std::move(bytes), std::move(status)};
 }
 
 JobEvents Job::events_since(std::size_t from, std::chrono::milliseconds wait) const {
@@ -112,7 +137,8 @@ std::optional<Clock::time_point> Job::ended_at() const {
 
 std::size_t Job::bytes_held() const {
     const std::lock_guard lock(mutex_);
-    return (bytes_ ? bytes_->size() : 0) + progress_.pixel_count() * 3 * sizeof(float);
+    const std::size_t snapshot = snapshot_ && snapshot_ != bytes_ ? snapshot_->size() : 0;
+    return (bytes_ ? bytes_->size() : 0) + snapshot + progress_.pixel_count() * 3 * sizeof(float);
 }
 
 std::optional<ApiError> Job::stop_error(int timeout_s) const {
@@ -149,6 +175,9 @@ bool Job::stop(StopReason reason) {
     // A queued job ends now; a running one when the tracer sees the flag (run() ends it).
     if (state_ == JobState::queued) {
         if (withdraw_) withdraw_();
+        // Its image is the black one of the queue: the snapshot if one was made, else
+        // image() encodes it once (it stays the snapshot of an ended job).
+        bytes_ = snapshot_;
         end_locked(JobState::cancelled, stop_error(0));
     }
     return true;
@@ -200,7 +229,7 @@ void Job::run(int threads, int timeout_s, Watchdog& watchdog,
             progress_ = std::move(blank);
         }
         std::optional<World> world;
-        world.emplace(request_.scene);
+        world.emplace(request_.scene, threads);
         {
             // The World holds what tracing needs; the scene can go (meshes can be large).
             const std::lock_guard lock(mutex_);
@@ -225,8 +254,8 @@ void Job::run(int threads, int timeout_s, Watchdog& watchdog,
             const auto encode_start = std::chrono::steady_clock::now();
             bytes = encode(result.image, request_.query.format, transfer_);
             const std::lock_guard lock(mutex_);
-            encode_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                                   encode_start)
+            encode_ms_ = std::chrono::duration<double, std::milli>(
+                             std::chrono::steady_clock::now() - encode_start)
                              .count();
         }
     } catch (const SceneException& e) {
@@ -234,7 +263,9 @@ void Job::run(int threads, int timeout_s, Watchdog& watchdog,
     } catch (const std::bad_alloc&) {
         failure = out_of_memory();
     } catch (const std::exception& e) {
-        failure = internal(e.what());
+        // The library's message is for the operator, not the client.
+        std::fprintf(stderr, "tessera-server: job %s: internal error: %s\n", id_.c_str(), e.what());
+        failure = internal("the render failed");
     }
     watchdog.disarm(deadline);
 

@@ -58,6 +58,11 @@ struct JobStatus {
 };
 
 // The job's image: final once it is done; before that, the tiles done so far on black.
+// Before it ends, one encoded snapshot is kept and shared by every request, re-encoded only
+// when tiles finished since and at least kSnapshotInterval passed: a client that polls the
+// image as fast as it can costs one encode a second, however many ask.
+inline constexpr std::chrono::milliseconds kSnapshotInterval{1000};
+
 struct JobImage {
     std::shared_ptr<const std::vector<std::uint8_t>> bytes;
     JobStatus status;  // as of the bytes
@@ -79,6 +84,8 @@ class Job : public std::enable_shared_from_this<Job> {
     Job& operator=(const Job&) = delete;
 
     const std::string& id() const { return id_; }
+    // Who made it (RenderRequest::owner); set before the job exists and never changed.
+    const std::string& owner() const { return request_.owner; }
     JobStatus status() const;
     JobImage image() const;
 
@@ -105,6 +112,8 @@ class Job : public std::enable_shared_from_this<Job> {
   private:
     void tile_finished(const Region& tile, const Image& image);
     JobStatus status_locked() const;
+    // The snapshot as of now, if it is current (see kSnapshotInterval); mutex_ held.
+    std::shared_ptr<const std::vector<std::uint8_t>> current_snapshot_locked() const;
     void end_locked(JobState state, std::optional<ApiError> error);
     // The error a job stopped for `reason` ends with (nothing when the user asked).
     std::optional<ApiError> stop_error(int timeout_s) const;
@@ -126,6 +135,12 @@ class Job : public std::enable_shared_from_this<Job> {
     std::vector<Region> tiles_;  // finished, in order (keep_progress_ only)
     Image progress_;             // the image so far, region-sized (keep_progress_, while running)
     std::shared_ptr<const std::vector<std::uint8_t>> bytes_;  // the encoded image once ended
+    // The image so far, encoded (kSnapshotInterval), with the tiles it holds and its time;
+    // encode_mutex_ lets one request at a time encode it, the others then take its result.
+    mutable std::mutex encode_mutex_;
+    mutable std::shared_ptr<const std::vector<std::uint8_t>> snapshot_;
+    mutable int snapshot_tiles_ = -1;
+    mutable std::chrono::steady_clock::time_point snapshot_at_;
     std::optional<ApiError> error_;
     std::optional<RenderStats> stats_;
     double encode_ms_ = 0;

@@ -1,9 +1,12 @@
 // tessera-server: the render service (docs/http-api.md, docs/cli.md). Parses the command line,
-// loads the example scenes, starts the HTTP API, and drains on SIGTERM or SIGINT.
+// loads the example scenes and the tokens, starts the HTTP API, re-reads the tokens on SIGHUP,
+// and drains on SIGTERM or SIGINT.
+#include <malloc.h>
 #include <pthread.h>
 
 #include <csignal>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -13,26 +16,52 @@
 #include "examples.h"
 #include "http_api.h"
 #include "options.h"
+#include "origin_check.h"
+#include "tokens.h"
 
 namespace {
 
 constexpr int kExitFailed = 1;  // could not start: port taken, examples or charts unreadable
 constexpr int kExitUsage = 2;
 
-// Blocks SIGINT and SIGTERM in this thread and in every thread started after it, so that they
-// arrive only where sigwait() asks for them, never in the middle of a worker.
+// Blocks SIGINT, SIGTERM and SIGHUP in this thread and in every thread started after it, so that
+// they arrive only where sigwait() asks for them, never in the middle of a worker.
 sigset_t block_stop_signals() {
     sigset_t signals;
     sigemptyset(&signals);
     sigaddset(&signals, SIGINT);
     sigaddset(&signals, SIGTERM);
+    sigaddset(&signals, SIGHUP);
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
     return signals;
+}
+
+// SIGHUP: the token file again. A file that cannot be read or has no token keeps the tokens
+// in use (a half-written file must not lock everyone out, nor let everyone in).
+void reload_tokens(tessera::server::HttpApi& api, const std::string& path) {
+    if (path.empty()) {
+        std::fprintf(stderr, "tessera-server: SIGHUP: no --token-file to re-read\n");
+        return;
+    }
+    auto loaded = tessera::server::TokenSet::load(path);
+    if (!loaded) {
+        std::fprintf(stderr, "tessera-server: SIGHUP: --token-file %s; the tokens in use stay\n",
+                     loaded.error().c_str());
+        return;
+    }
+    const std::size_t count = loaded->size();
+    api.set_tokens(std::move(loaded).value());
+    std::fprintf(stderr, "tessera-server: SIGHUP: %zu token(s) read from %s\n", count,
+                 path.c_str());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+    // glibc gives threads up to 8 malloc arenas a core, each keeping its own freed pages: with
+    // a hundred HTTP workers, resident memory crept up with every request that landed on a
+    // worker new to it. A few arenas bound that (bench/soak.py measures it).
+    mallopt(M_ARENA_MAX, 4);
     using namespace tessera::server;
     const std::vector<std::string_view> args(argv + 1, argv + argc);
     const auto parsed = parse_server_options(args, process_environment());
@@ -77,12 +106,33 @@ int main(int argc, char** argv) {
             return kExitFailed;
         }
         if (loaded) charts = std::move(loaded).value();
-        if (charts.speed_accuracy.empty())
-            std::fprintf(stderr, "tessera-server: %s\n", charts.missing.c_str());
+        if (charts.speed_accuracy.empty()) {
+            std::fprintf(stderr, "tessera-server: %s (%s)\n", charts.missing.c_str(),
+                         charts_dir.c_str());
+        }
+    }
+
+    // Tokens: a file that was named but cannot be used is a usage error, before anything runs.
+    std::optional<TokenSet> tokens;
+    if (!options.token_file.empty()) {
+        auto loaded = TokenSet::load(options.token_file);
+        if (!loaded) {
+            std::fprintf(stderr, "tessera-server: --token-file %s\n(see 'tessera-server --help')\n",
+                         loaded.error().c_str());
+            return kExitUsage;
+        }
+        tokens = std::move(loaded).value();
+    } else if (!is_loopback_address(options.host)) {
+        std::fprintf(stderr,
+                     "tessera-server: warning: listening on %s without --token-file: anyone who "
+                     "can reach this port can start renders (all of its CPU) and read, cancel "
+                     "and watch every job; give --token-file to require a token\n",
+                     options.host.c_str());
     }
 
     const sigset_t stop_signals = block_stop_signals();
     HttpApi api(options, std::move(examples), {}, std::move(charts));
+    if (tokens) api.set_tokens(std::move(*tokens));
     const auto port = api.start();
     if (!port) {
         std::fprintf(stderr, "tessera-server: %s\n", port.error().c_str());
@@ -95,13 +145,15 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
 
     int signal_number = 0;
-    sigwait(&stop_signals, &signal_number);
+    while (sigwait(&stop_signals, &signal_number) == 0 && signal_number == SIGHUP)
+        reload_tokens(api, options.token_file);
     std::fprintf(stderr, "tessera-server: %s: draining (renders in flight get up to %d s)\n",
                  signal_number == SIGINT ? "SIGINT" : "SIGTERM", options.drain_timeout_s);
     // A second signal (Ctrl-C again) cuts the drain short: the renders are cancelled now.
-    std::thread([&api, stop_signals] {
+    std::thread([&api, &options, stop_signals] {
         int again = 0;
-        sigwait(&stop_signals, &again);
+        while (sigwait(&stop_signals, &again) == 0 && again == SIGHUP)
+            reload_tokens(api, options.token_file);
         std::fprintf(stderr, "tessera-server: second signal: cancelling the renders\n");
         api.cancel_renders();
     }).detach();

@@ -63,6 +63,11 @@ void Metrics::count_render(std::string_view outcome, double seconds, std::uint64
     }
 }
 
+void Metrics::count_image_encode() {
+    const std::lock_guard lock(mutex_);
+    ++image_encodes_;
+}
+
 std::string Metrics::text(const Gauges& gauges) const {
     const std::lock_guard lock(mutex_);
     std::string out;
@@ -95,6 +100,10 @@ std::string Metrics::text(const Gauges& gauges) const {
     header(out, "tessera_rays_total", "counter",
            "Rays traced (camera, shadow, reflection, refraction), by every render.");
     out += "tessera_rays_total " + std::to_string(rays_) + "\n";
+
+    header(out, "tessera_job_image_encodes_total", "counter",
+           "Snapshots encoded of images of jobs not yet ended (at most one a second a job).");
+    out += "tessera_job_image_encodes_total " + std::to_string(image_encodes_) + "\n";
 
     header(out, "tessera_renders_accepted_total", "counter",
            "Renders and jobs accepted (given a slot or a place in the queue).");

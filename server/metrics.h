@@ -37,6 +37,9 @@ class Metrics {
     // it traced (whatever the outcome), and the outcome ("done", "failed", "cancelled").
     void count_render(std::string_view outcome, double seconds, std::uint64_t rays);
 
+    // One encode of an unfinished job's image (its snapshot, see jobs.h).
+    void count_image_encode();
+
     // The exposition text.
     std::string text(const Gauges& gauges) const;
 
@@ -48,6 +51,7 @@ class Metrics {
     std::uint64_t render_count_ = 0;
     double render_seconds_sum_ = 0;
     std::uint64_t rays_ = 0;
+    std::uint64_t image_encodes_ = 0;
 };
 
 }  // namespace tessera::server

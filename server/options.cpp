@@ -29,6 +29,12 @@ struct Flag {
     std::int64_t high = -1;
     void (*set_int)(ServerOptions&, std::int64_t) = nullptr;
     void (*set_text)(ServerOptions&, std::string) = nullptr;
+    // A switch takes no value on the command line (its variable: 1/true/yes or 0/false/no).
+    void (*set_switch)(ServerOptions&, bool) = nullptr;
+    // A number that may be written 1e11; low and high bound it too.
+    void (*set_number)(ServerOptions&, double) = nullptr;
+    bool repeatable = false;  // each use adds a value; its variable holds a comma-separated list
+    std::string_view env;     // the variable's name when it is not the flag's (env_name)
     bool is_text() const { return set_text != nullptr; }
 };
 
@@ -85,12 +91,37 @@ const std::vector<Flag>& flags() {
          "the speed-accuracy.json served by /v1/charts/speed-accuracy (default: the "
          "repository's docs/charts/)",
          0, -1, nullptr, [](ServerOptions& o, std::string v) { o.charts_dir = std::move(v); }},
+        {.name = "--max-rays",
+         .placeholder = "N",
+         .help = "most rays a render may spawn at worst (every branch to max_depth), 1e11 or "
+                 "100000000000 (default 1e11)",
+         .low = 1,
+         .high = std::int64_t{1} << 62,
+         .set_number = [](ServerOptions& o, double v) { o.limits.max_rays = v; }},
+        {.name = "--token-file",
+         .placeholder = "PATH",
+         .help = "bearer tokens, one a line (# comments): every route but /healthz, /readyz and "
+                 "the page's files then needs one; SIGHUP re-reads it (default: none)",
+         .set_text = [](ServerOptions& o, std::string v) { o.token_file = std::move(v); }},
+        {.name = "--metrics-public",
+         .help = "with --token-file: /metrics needs no token",
+         .set_switch = [](ServerOptions& o, bool v) { o.metrics_public = v; }},
+        {.name = "--allowed-host",
+         .placeholder = "NAME",
+         .help = "on a loopback address: a Host name to answer besides localhost, 127.x.x.x and "
+                 "[::1] (repeatable; the variable is comma-separated)",
+         .set_text = [](ServerOptions& o,
+                        std::string v) { o.allowed_hosts.push_back(std::move(v)); },
+         .repeatable = true,
+         .env = "TESSERA_ALLOWED_HOSTS"},
     };
     return table;
 }
 
 // "--max-body-mb" -> "TESSERA_MAX_BODY_MB".
-std::string env_name(std::string_view flag) {
+std::string env_name(const Flag& f) {
+    if (!f.env.empty()) return std::string(f.env);
+    const std::string_view flag = f.name;
     std::string name = "TESSERA_";
     for (char c : flag.substr(2))
         name += c == '-' ? '_' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -105,10 +136,15 @@ std::string help_text() {
         "\n"
         "Options (each also read from the environment variable after it; a flag wins):\n";
     for (const Flag& f : flags()) {
-        std::string left = "  " + std::string(f.name) + " " + std::string(f.placeholder);
+        std::string left = "  ";
+        left += f.name;
+        if (!f.placeholder.empty()) {
+            left += ' ';
+            left += f.placeholder;
+        }
         left.resize(std::max<std::size_t>(left.size() + 1, 26), ' ');
         text += left + std::string(f.help) + "\n";
-        text += std::string(26, ' ') + "[" + env_name(f.name) + "]\n";
+        text += std::string(26, ' ') + "[" + env_name(f) + "]\n";
     }
     text +=
         "  -h, --help              print this help\n"
@@ -116,9 +152,10 @@ std::string help_text() {
         "\n"
         "It prints the URL it listens on to standard output and one line per request to\n"
         "standard error. SIGTERM or SIGINT drains: new work gets 503, renders in flight\n"
-        "finish (up to --drain-timeout-s), then it exits 0.\n"
+        "finish (up to --drain-timeout-s), then it exits 0. SIGHUP re-reads --token-file.\n"
         "Exit status: 0 after a drain (also --help, --version), 1 when it cannot start (the\n"
-        "port is taken, the examples or charts cannot be read), 2 on bad usage.\n";
+        "port is taken, the examples or charts cannot be read), 2 on bad usage (a\n"
+        "--token-file that cannot be read or has no token included).\n";
     return text;
 }
 
@@ -133,6 +170,29 @@ const Flag* find_flag(std::string_view name) {
 // wrote: "--port abc" or "TESSERA_PORT=abc (for --port)").
 std::optional<std::string> apply(const Flag& flag, std::string_view text, const std::string& source,
                                  ServerOptions& options) {
+    if (flag.set_switch) {
+        if (text == "1" || text == "true" || text == "yes") {
+            flag.set_switch(options, true);
+        } else if (text == "0" || text == "false" || text == "no" || text.empty()) {
+            flag.set_switch(options, false);
+        } else {
+            return source + ": must be 1, true, yes, 0, false or no";
+        }
+        return std::nullopt;
+    }
+    if (flag.set_number) {
+        double value = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
+            return source + ": not a number";
+        }
+        if (!(value >= static_cast<double>(flag.low) && value <= static_cast<double>(flag.high))) {
+            return source + ": must be between " + std::to_string(flag.low) + " and " +
+                   std::to_string(flag.high);
+        }
+        flag.set_number(options, value);
+        return std::nullopt;
+    }
     if (flag.is_text()) {
         if (text.empty()) return source + ": must not be empty";
         flag.set_text(options, std::string(text));
@@ -171,12 +231,30 @@ Expected<ParsedCommandLine, UsageError> parse_server_options(std::span<const std
 
     // The environment first, so that a flag overrides it.
     for (const Flag& f : flags()) {
-        const std::string name = env_name(f.name);
+        const std::string name = env_name(f);
         const std::optional<std::string> value = env ? env(name) : std::nullopt;
         if (!value) continue;
         const std::string source = name + "=" + *value + " (for " + std::string(f.name) + ")";
+        if (f.repeatable) {
+            std::string_view list = *value;
+            while (!list.empty()) {
+                const std::size_t comma = std::min(list.find(','), list.size());
+                std::string_view item = list.substr(0, comma);
+                while (!item.empty() && item.front() == ' ')
+                    item.remove_prefix(1);
+                while (!item.empty() && item.back() == ' ')
+                    item.remove_suffix(1);
+                if (!item.empty()) {
+                    if (auto error = apply(f, item, source, options)) return usage(*error);
+                }
+                list.remove_prefix(std::min(comma + 1, list.size()));
+            }
+            continue;
+        }
         if (auto error = apply(f, *value, source, options)) return usage(*error);
     }
+    // A repeated flag replaces its variable's list rather than adding to it.
+    bool flag_hosts = false;
 
     std::set<std::string_view> seen;
     for (std::size_t i = 0; i < args.size(); ++i) {
@@ -197,9 +275,17 @@ Expected<ParsedCommandLine, UsageError> parse_server_options(std::span<const std
             if (arg.starts_with("-")) return usage("unknown option " + std::string(arg));
             return usage("unexpected argument '" + std::string(arg) + "' (it takes only options)");
         }
-        if (!seen.insert(flag->name).second) return usage(std::string(arg) + " given twice");
+        if (!seen.insert(flag->name).second && !flag->repeatable) {
+            return usage(std::string(arg) + " given twice");
+        }
+        if (flag->repeatable && !flag_hosts) {
+            options.allowed_hosts.clear();
+            flag_hosts = true;
+        }
         std::string_view value;
-        if (inline_value) {
+        if (flag->set_switch && !inline_value) {
+            value = "1";
+        } else if (inline_value) {
             value = *inline_value;
         } else if (i + 1 < args.size()) {
             value = args[++i];

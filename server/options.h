@@ -10,10 +10,15 @@
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include "tessera/expected.h"
 
 namespace tessera::server {
+
+// --max-rays' default: a render's worst-case ray count (every branch of every ray tree to
+// max_depth) above which it is refused. About 1e11 rays is hours of tracing on one machine.
+inline constexpr double kDefaultMaxRays = 1e11;
 
 // What one request may ask for; a request over any of these is refused before any work.
 struct Limits {
@@ -23,6 +28,7 @@ struct Limits {
                              // rays per area light
     int max_depth = 32;      // render.max_depth
     std::uint64_t max_triangles = 10'000'000;  // tessera::triangle_count(scene)
+    double max_rays = kDefaultMaxRays;         // the worst-case rays of tessera::worst_case_rays
 };
 
 struct ServerOptions {
@@ -40,6 +46,10 @@ struct ServerOptions {
     int job_ttl_s = 600;       // a finished job is forgotten this long after it finished
     std::string examples_dir;  // empty: the default places (examples.h)
     std::string charts_dir;    // empty: the default places (charts.h)
+    std::string token_file;    // empty: no tokens, every request may render (tokens.h)
+    bool metrics_public = false;             // /metrics without a token even with --token-file
+    std::vector<std::string> allowed_hosts;  // Host names answered on a loopback bind, besides
+                                             // the loopback's own (origin_check.h)
 };
 
 // `--help` or `--version`: the text to print on standard output, then exit 0.

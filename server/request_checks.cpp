@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cstdio>
 #include <variant>
 #include <vector>
 
 #include "tessera/nff.h"
 #include "tessera/scene_json.h"
+#include "tessera/work_estimate.h"
 
 namespace tessera::server {
 
@@ -179,6 +181,17 @@ std::optional<ApiError> check_limits(const Scene& scene, const RenderQuery& quer
                 with_flag(static_cast<std::int64_t>(limits.max_triangles), "--max-triangles"),
             "/objects");
     }
+    // Last, the whole: pixels x samples x the largest ray tree that max_depth, min_weight and
+    // the materials allow (a tree of reflection plus transmission doubles at every level).
+    const double rays = worst_case_rays(scene, static_cast<std::uint64_t>(pixels));
+    if (!(rays <= limits.max_rays)) {
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      "the render may trace up to %.3g rays at worst (pixels x samples x ray "
+                      "tree to max_depth), over the limit of %.3g (--max-rays)",
+                      rays, limits.max_rays);
+        return over_limit(text);
+    }
     return std::nullopt;
 }
 
@@ -198,7 +211,7 @@ Expected<RenderRequest, ApiError> check_render_request(RenderQuery query, std::s
     if (auto refused = check_limits(*scene, query, limits)) return Unexpected{*refused};
     const Region region =
         query.region.value_or(Region{0, 0, scene->image.width, scene->image.height});
-    return RenderRequest{std::move(scene).value(), std::move(query), region};
+    return RenderRequest{std::move(scene).value(), std::move(query), region, {}};
 }
 
 }  // namespace tessera::server

@@ -55,7 +55,7 @@ std::optional<ApiError> check_content_length(std::string_view content_length,
 Expected<Scene, ApiError> parse_scene_body(std::string_view body, std::string_view content_type);
 
 // The limits, in the order a reader meets them in the scene: pixels (the region's, else the
-// image's), samples, depth, triangles.
+// image's), samples, depth, triangles; then the worst-case rays of it all (--max-rays).
 std::optional<ApiError> check_limits(const Scene& scene, const RenderQuery& query,
                                      const Limits& limits);
 
@@ -67,6 +67,7 @@ struct RenderRequest {
     Scene scene;
     RenderQuery query;
     Region region;  // the pixels to render: the query's region or the whole image
+    std::string owner;  // the digest of the token that asked (tokens.h); "" without tokens
 };
 
 // The checks after the body is read: the scene, its region, then the limits.

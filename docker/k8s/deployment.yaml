@@ -1,5 +1,11 @@
 # tessera-server replicas. Build the image (docker/Dockerfile), push it where the cluster pulls
-# from, and set `image:` below; then `kubectl apply -f docker/k8s/`.
+# from, and set `image:` below; make the Secret of the bearer tokens (one a line,
+# docs/http-api.md "Tokens"), then `kubectl apply -f docker/k8s/`:
+#   openssl rand -hex 32 > tokens.txt
+#   kubectl create secret generic tessera-tokens --from-file=tokens=tokens.txt
+# A pod starts only once the Secret exists. After `kubectl create secret ... --dry-run=client
+# -o yaml | kubectl apply -f -`, the file in the pods changes within a minute or so; a SIGHUP
+# (or a rollout restart) makes the server read it.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -23,6 +29,7 @@ spec:
         runAsNonRoot: true
         runAsUser: 10001
         runAsGroup: 10001
+        fsGroup: 10001  # the group of the tokens' Secret files (mode 0440)
         seccompProfile: {type: RuntimeDefault}
       containers:
         - name: tessera-server
@@ -37,6 +44,7 @@ spec:
             - {name: TESSERA_MAX_CONCURRENT, value: "1"}
             - {name: TESSERA_THREADS, value: "2"}
             - {name: TESSERA_DRAIN_TIMEOUT_S, value: "45"}
+            - {name: TESSERA_TOKEN_FILE, value: /run/secrets/tessera/tokens}
           resources:
             # Tracing is CPU-bound and holds the scene and one image; 1 GiB fits a 10 M-triangle
             # scene (about 60 bytes a triangle) and a 16 M-pixel float image.
@@ -58,5 +66,9 @@ spec:
             capabilities: {drop: [ALL]}
           volumeMounts:
             - {name: tmp, mountPath: /tmp}
+            - {name: tokens, mountPath: /run/secrets/tessera, readOnly: true}
       volumes:
         - {name: tmp, emptyDir: {}}
+        # Not a subPath mount, so that an updated Secret reaches the pod.
+        - name: tokens
+          secret: {secretName: tessera-tokens, defaultMode: 0440}

@@ -1,6 +1,9 @@
 // The Tessera web page: edit a scene, render it as a job, watch its tiles arrive, see the
-// server's errors at their place in the text. Speaks only the HTTP API (docs/http-api.md).
+// server's errors at their place in the text. Speaks only the HTTP API (docs/http-api.md),
+// through apiFetch (api.js: the server's token, when it wants one).
+import {apiFetch, withToken} from "./api.js";
 import {Editor} from "./editor.js";
+import {FetchEventSource, CLOSED} from "./event-stream.js";
 import {
     editAt, formatJson, lineColumnOf, locatePointer, offsetOfLineByteColumn, parseJson, valueAt,
 } from "./json-text.js";
@@ -84,7 +87,7 @@ async function loadExamples() {
         saved = null;
     }
     try {
-        const res = await fetch("/v1/examples");
+        const res = await apiFetch("/v1/examples");
         const text = await res.text();
         const parsed = parseJson(text);
         if (!res.ok || !parsed.root || parsed.root.type !== "object") throw new Error(`status ${res.status}`);
@@ -397,7 +400,7 @@ class RenderJob {
         try {
             // JSON as JSON; anything else the server sniffs (an NFF scene pasted in works too).
             const type = /^\s*[{[]/.test(this.text) ? "application/json" : "text/plain";
-            res = await fetch("/v1/jobs", {method: "POST", headers: {"Content-Type": type}, body: this.text});
+            res = await apiFetch("/v1/jobs", {method: "POST", headers: {"Content-Type": type}, body: this.text});
         } catch (e) {
             return this.stopped("error", `Cannot reach the server: ${e.message}.`);
         }
@@ -407,7 +410,7 @@ class RenderJob {
             this.links = info;
             if (!this.isCurrent() || this.cancelRequested) {
                 // Cancelled or replaced while the scene was on its way.
-                fetch(info.status, {method: "DELETE"}).catch(() => {});
+                apiFetch(info.status, {method: "DELETE"}).catch(() => {});
                 return;
             }
             this.begin(info);
@@ -417,6 +420,10 @@ class RenderJob {
         const body = await res.json().catch(() => null);
         const error = (body && body.error) || {code: "error", message: `${res.status} ${res.statusText}`};
         if (res.status === 503) return this.busy(error, res, retried);
+        if (res.status === 401) {
+            // The token dialog was dismissed: nothing was sent to render.
+            return this.stopped("refused", "The server needs a token: Render asks for it again.");
+        }
         this.refused(res.status, error);
     }
 
@@ -470,16 +477,20 @@ class RenderJob {
         $("s-rays").title = "the server counts the rays when tracing ends";
         $("s-rays").classList.add("pending");
 
-        this.events = new EventSource(info.events);
-        this.events.addEventListener("tile", (e) => this.tile(JSON.parse(e.data)));
-        for (const end of ["done", "failed", "cancelled"]) {
-            this.events.addEventListener(end, (e) => this.ended(end, JSON.parse(e.data)));
-        }
-        this.events.addEventListener("error", () => {
-            // Closed by the server before the end (too many streams: 503): the status polls
-            // and whole images carry on instead.
-            if (this.events.readyState === EventSource.CLOSED && this.active) this.noEvents = true;
+        // fetch(), not EventSource, so that the token goes in a header (event-stream.js).
+        this.events = new FetchEventSource(info.events, {
+            fetch: apiFetch,
+            onEvent: (e) => {
+                if (e.type === "tile") this.tile(JSON.parse(e.data));
+                else if (["done", "failed", "cancelled"].includes(e.type)) this.ended(e.type, JSON.parse(e.data));
+            },
+            onError: () => {
+                // Closed by the server before the end (too many streams: 503): the status
+                // polls and whole images carry on instead.
+                if (this.events.readyState === CLOSED && this.active) this.noEvents = true;
+            },
         });
+
         this.pollTimer = setInterval(() => this.poll(), kPollEveryMs);
         this.clockTimer = setInterval(() => this.clock(), 100);
         this.poll();
@@ -529,7 +540,7 @@ class RenderJob {
         if (!this.active || !this.id) return;
         let status;
         try {
-            const res = await fetch(this.links.status, {cache: "no-store"});
+            const res = await apiFetch(this.links.status, {cache: "no-store"});
             if (!res.ok) return;
             status = await res.json();
         } catch {
@@ -569,7 +580,7 @@ class RenderJob {
         this.fetching = true;
         this.lastFetch = performance.now();
         try {
-            const res = await fetch(this.links.image, {cache: "no-store"});
+            const res = await apiFetch(this.links.image, {cache: "no-store"});
             if (res.ok) {
                 const bitmap = await createImageBitmap(await res.blob());
                 this.fetchMs = performance.now() - this.lastFetch;
@@ -633,7 +644,7 @@ class RenderJob {
     async showFinal(status) {
         let blob;
         try {
-            const res = await fetch(this.links.image, {cache: "no-store"});
+            const res = await apiFetch(this.links.image, {cache: "no-store"});
             if (!res.ok) throw new Error(`status ${res.status}`);
             blob = await res.blob();
         } catch (e) {
@@ -671,7 +682,7 @@ class RenderJob {
         }
         setState("cancelling", "Cancelling…");
         try {
-            const res = await fetch(this.links.status, {method: "DELETE"});
+            const res = await apiFetch(this.links.status, {method: "DELETE"});
             const status = await res.json();
             if (res.status === 200 && ["done", "failed", "cancelled"].includes(status.state)) {
                 await this.ended(status.state, status);
@@ -722,7 +733,8 @@ document.addEventListener("keydown", (e) => {
 // Leaving the page ends its render: nobody is left to watch it.
 window.addEventListener("pagehide", () => {
     if (current && current.active && current.id) {
-        fetch(current.links.status, {method: "DELETE", keepalive: true}).catch(() => {});
+        fetch(current.links.status, withToken({method: "DELETE", keepalive: true}, apiFetch.token()))
+            .catch(() => {});
     }
 });
 

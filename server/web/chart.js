@@ -2,6 +2,8 @@
 // one log-log chart per scene, error against time, one curve per sampling method, POV-Ray's
 // points beside them, and each curve's sentence on what it means. Drawn as SVG, by hand.
 
+import {apiFetch} from "./api.js";
+
 const SVG = "http://www.w3.org/2000/svg";
 const kColors = ["#2f6fdf", "#d9480f", "#2b8a3e", "#ae3ec9", "#e8a400", "#0c8599", "#c2255c"];
 const kMetrics = {
@@ -188,7 +190,7 @@ export async function showCharts(host, meta, metricSelect) {
     host.replaceChildren(html("p", "muted", "Loading the benchmark data…"));
     let data;
     try {
-        const res = await fetch("/v1/charts/speed-accuracy");
+        const res = await apiFetch("/v1/charts/speed-accuracy");
         if (res.status === 404) {
             const body = await res.json().catch(() => null);
             const box = html("div", "empty-chart");

@@ -54,3 +54,19 @@ add_test(NAME server_security
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py $<TARGET_FILE:tessera-server>)
 set_tests_properties(server_security PROPERTIES TIMEOUT ${server_process_timeout}
                      ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
+
+# The gate before any handler, against the real program: multi-range requests refused small
+# and without memory, cross-site changes and rebound Host names refused, no server path in a
+# 404.
+add_test(NAME server_gate
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/gate_test.py $<TARGET_FILE:tessera-server>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(server_gate PROPERTIES TIMEOUT ${server_process_timeout}
+                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
+
+# Bearer tokens against the real program: none, wrong, right, another token's job, a SIGHUP
+# reload with a render in flight, and no token in the logs.
+add_test(NAME server_tokens
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tokens_test.py $<TARGET_FILE:tessera-server>)
+set_tests_properties(server_tokens PROPERTIES TIMEOUT ${server_process_timeout}
+                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})

@@ -7,7 +7,16 @@
 - a job cancelled at every state: queued, running, done, failed, and cancelled again; DELETE
   never changes a finished job, and leaves no slot or queue place taken;
 - SIGTERM with many renders and jobs in flight: every answer in flight completes (whole PNGs,
-  their IEND chunk last), the jobs end done, new work gets 503 draining, exit 0.
+  their IEND chunk last), the jobs end done, new work gets 503 draining, exit 0;
+- the image of an unfinished job: one encoded snapshot shared by every GET and HEAD (at most
+  one encode a second while tiles come in, one in all for a queued or cancelled-in-queue
+  job), a slow reader cut off after the answer's write time (--request-timeout-s), and image
+  answers beyond the cap in flight refused 503 with Retry-After;
+- bodies in flight bounded by memory: many large (and gzip) bodies held open at once take
+  their bytes from one budget; those beyond it get 503 with Retry-After, and the server's
+  memory stays within the budget and a bounded overhead;
+- the time limit: a render stopped by --render-timeout-s answers 413 render_timeout, and a
+  DELETE ends a running job within a second.
 
 Run by ctest as:  python3 faults_test.py TESSERA_SERVER
 Waits are generous and only catch hangs; nothing here asserts a speed.
@@ -19,6 +28,8 @@ import signal
 import socket
 import sys
 import threading
+import time
+import zlib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from raw_http import (HANG, JSON, Failure, Server, build, check, exchange, fail, get,  # noqa: E402
@@ -192,11 +203,203 @@ def sigterm_under_load():
         fail(f"exit status {code} after SIGTERM")
 
 
+SLOWDOWN = int(os.environ.get("TESSERA_TEST_SLOWDOWN", "1"))
+BIG = scene(2000, 2000, 1)  # 2000x2000: a 48 MB PFM, more than any socket buffer holds
+ENCODES = "tessera_job_image_encodes_total"
+
+
+def server_cpu_s(server):
+    with open(f"/proc/{server.pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def encodes(server):
+    value = metric(server, ENCODES)
+    if value < 0:
+        fail(f"no {ENCODES} in /metrics")
+    return value
+
+
+def image_snapshot_shared():
+    check("an unfinished job's image: one snapshot shared by every GET and HEAD")
+    server = Server(SERVER, "--threads", "1", "--max-concurrent", "1", "--max-queue", "4")
+    try:
+        running = submit(server, LONG)
+        wait_until(lambda: job_state(server, running)["state"] == "running", "the first runs")
+        queued = post(server.port, "/v1/jobs?format=pfm", BIG, JSON).json()["id"]
+        dropped = post(server.port, "/v1/jobs?format=pfm", BIG, JSON).json()["id"]
+        if job_state(server, queued)["state"] != "queued":
+            fail("the second job is not queued")
+        # A queued job's image never changes: the first GET encodes it, no GET or HEAD after.
+        before = encodes(server)
+        first = get(server.port, f"/v1/jobs/{queued}/image")
+        if first.status != 200 or len(first.body) < 2000 * 2000 * 12:
+            fail(f"GET the queued job's image: {first.status}, {len(first.body)} bytes")
+        for _ in range(4):
+            if get(server.port, f"/v1/jobs/{queued}/image").body != first.body:
+                fail("a queued job's image changed")
+            exchange(server.port, build("HEAD", f"/v1/jobs/{queued}/image", None, length=False))
+        if encodes(server) - before != 1:
+            fail(f"5 GETs and 4 HEADs of a queued job encoded {encodes(server) - before} times")
+        # A running job: at most one encode a second while its tiles come in.
+        start, before = time.monotonic(), encodes(server)
+        for _ in range(20):
+            get(server.port, f"/v1/jobs/{running}/image")
+        seconds = time.monotonic() - start
+        made = encodes(server) - before
+        if made > 2 + seconds:
+            fail(f"20 GETs of a running job in {seconds:.1f} s encoded {made} times")
+        # Cancelled in the queue (before any GET): its image is encoded once, then stored.
+        delete(server, dropped)
+        delete(server, queued)
+        delete(server, running)
+        before, cpu, hwm = encodes(server), server_cpu_s(server), server.peak_rss_mb()
+        one = get(server.port, f"/v1/jobs/{dropped}/image")
+        one_cpu, one_hwm = server_cpu_s(server) - cpu, server.peak_rss_mb() - hwm
+        cpu, hwm = server_cpu_s(server), server.peak_rss_mb()
+        for _ in range(9):
+            answer = get(server.port, f"/v1/jobs/{dropped}/image")
+            if answer.status != 200 or answer.header("X-Job-State") != "cancelled":
+                fail(f"a cancelled job's image: {answer.status} {answer.header('X-Job-State')}")
+            if answer.body != one.body:
+                fail("a cancelled job's image changed")
+        print(f"  2000x2000 PFM of a job cancelled in the queue, idle server: first GET "
+              f"{one_cpu:.2f} s CPU, peak +{one_hwm:.0f} MB; 9 more GETs "
+              f"{server_cpu_s(server) - cpu:.2f} s CPU, peak +{server.peak_rss_mb() - hwm:.0f} MB")
+        if encodes(server) - before != 1:
+            fail(f"10 GETs of a job cancelled in the queue encoded {encodes(server) - before}"
+                 " times")
+    finally:
+        server.stop()
+
+
+def slow_readers():
+    check("a slow reader is cut off after the write time; image answers in flight are capped")
+    server = Server(SERVER, "--threads", "1", "--max-concurrent", "1", "--max-queue", "4",
+                    "--request-timeout-s", "2")
+    try:
+        running = submit(server, LONG)
+        queued = post(server.port, "/v1/jobs?format=pfm", BIG, JSON).json()["id"]
+        request = build("GET", f"/v1/jobs/{queued}/image", None, length=False)
+        get(server.port, f"/v1/jobs/{queued}/image")  # the snapshot: no encode below
+
+        def reader():
+            s = socket.socket()
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+            s.connect(("127.0.0.1", server.port))
+            s.sendall(request)
+            return s
+
+        # Eight readers that read nothing hold the eight image answers; a ninth is refused.
+        holders = [reader() for _ in range(8)]
+        time.sleep(0.3)
+        refused = get(server.port, f"/v1/jobs/{queued}/image")
+        if refused.status != 503 or not refused.header("Retry-After"):
+            fail(f"a ninth image answer in flight: {refused.status}, not 503 with Retry-After")
+        # One byte a second: cut off after the answer's 2 s of write time, long before its
+        # 48 MB are out. Then whatever is buffered is read at once, and the connection ends.
+        slow = holders[0]
+        for _ in range(4 * SLOWDOWN):
+            slow.recv(1)
+            time.sleep(1)
+        slow.settimeout(HANG)
+        received, started = 0, time.monotonic()
+        try:
+            while True:
+                chunk = slow.recv(1 << 16)
+                if not chunk:
+                    break
+                received += len(chunk)
+        except (ConnectionResetError, socket.timeout):
+            pass
+        if received >= 2000 * 2000 * 12 or time.monotonic() - started > HANG / 2:
+            fail(f"a reader of 1 byte/s got {received} bytes: not cut off")
+        for s in holders:
+            s.close()
+        # The cap is free again once the held answers are gone.
+        wait_until(lambda: get(server.port, f"/v1/jobs/{queued}/image").status == 200,
+                   "image answers are served again")
+        delete(server, running)
+    finally:
+        server.stop()
+
+
+def bodies_in_flight_bounded():
+    check("bodies in flight: bounded by one budget, those beyond it refused 503")
+    budget_mb, clients = 8, 12
+    server = Server(SERVER, "--max-body-mb", str(budget_mb), "--request-timeout-s", "4")
+    try:
+        size = 7 << 20
+        plain = build("POST", "/v1/render", b" " * (size - 1), JSON, close=True)
+        plain = plain.replace(f"Content-Length: {size - 1}".encode(), f"Content-Length: {size}".encode())
+        # A gzip body that inflates to 7 MiB, flushed so that it all inflates, its end held.
+        packer = zlib.compressobj(9, zlib.DEFLATED, 31)
+        packed = packer.compress(b" " * size) + packer.flush(zlib.Z_SYNC_FLUSH)
+        gzipped = build("POST", "/v1/render", packed, JSON + ["Content-Encoding: gzip"])
+        gzipped = gzipped.replace(f"Content-Length: {len(packed)}".encode(),
+                                  f"Content-Length: {len(packed) + 64}".encode())
+        base = server.rss_mb()
+        answers = [None] * clients
+
+        def client(i):
+            answers[i], _ = exchange(server.port, plain if i % 2 else gzipped)
+
+        threads = [threading.Thread(target=client, args=(i,)) for i in range(clients)]
+        for t in threads:
+            t.start()
+        time.sleep(2.5)  # every body has sent what it will; none has ended
+        grown = server.rss_mb() - base
+        for t in threads:
+            t.join(HANG)
+        statuses = sorted(a.status if a else 0 for a in answers)
+        print(f"  {clients} bodies of 7 MiB held open, budget {budget_mb} MiB: RSS +{grown:.0f} MB,"
+              f" answers {statuses}")
+        for a in answers:
+            if a is None or a.status not in (408, 503):
+                fail(f"a held body was answered {a.status if a else 'nothing'}, not 408 or 503")
+            if a.status == 503 and not a.header("Retry-After"):
+                fail("a 503 without Retry-After")
+        if 503 not in statuses:
+            fail("no body was refused for want of budget")
+        if grown > budget_mb + 32:
+            fail(f"RSS grew {grown:.0f} MB with {clients} large bodies held: beyond the budget")
+    finally:
+        server.stop()
+
+
+def timeout_answers_413():
+    check("a render stopped by its time limit answers 413 render_timeout; DELETE ends a job")
+    server = Server(SERVER, "--threads", "1", "--render-timeout-s", "1")
+    try:
+        started = time.monotonic()
+        answer = post(server.port, "/v1/render", LONG, JSON)
+        seconds = time.monotonic() - started
+        code = answer.json().get("error", {}).get("code") if answer.status != 200 else None
+        if answer.status != 413 or code != "render_timeout":
+            fail(f"a render over its time limit: {answer.status} {answer.body[:200]!r}")
+        if seconds > 5 * SLOWDOWN:
+            fail(f"the 413 came after {seconds:.1f} s")
+        job = submit(server, LONG)
+        wait_until(lambda: job_state(server, job)["state"] == "running", "the job runs")
+        started = time.monotonic()
+        ended = delete(server, job)
+        if ended["state"] != "cancelled" or time.monotonic() - started > 1 * SLOWDOWN:
+            fail(f"DELETE of a running job: {ended['state']} after "
+                 f"{time.monotonic() - started:.1f} s")
+    finally:
+        server.stop()
+
+
 if __name__ == "__main__":
     try:
         disconnect_frees_the_slot()
         cancel_at_every_state()
         sigterm_under_load()
+        image_snapshot_shared()
+        slow_readers()
+        bodies_in_flight_bounded()
+        timeout_answers_413()
     except Failure as e:
         print(f"FAIL: {e}", file=sys.stderr)
         sys.exit(1)

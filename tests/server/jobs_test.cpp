@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "jobs.h"
 #include "tessera/image_io.h"
 #include "test_server.h"
 
@@ -67,6 +68,31 @@ TEST(Jobs, AJobIsAcceptedRunsAndEndsDoneWithItsImage) {
     auto direct = server.client().Post("/v1/render", scene, "application/json");
     ASSERT_TRUE(direct);
     EXPECT_EQ(image->body, direct->body);
+}
+
+// The image of a job not yet ended is one snapshot shared by every request (here a queued
+// job's, which never changes), and a job cancelled in the queue keeps it as its final image.
+TEST(Jobs, AnUnfinishedJobsImageIsEncodedOnceAndShared) {
+    Metrics metrics;
+    RenderRequest request;
+    request.region = {0, 0, 64, 48};
+    const auto job = std::make_shared<Job>("q", request, /*keep_progress=*/true, metrics);
+    const JobImage first = job->image();
+    ASSERT_TRUE(first.bytes);
+    EXPECT_EQ(first.status.state, JobState::queued);
+    EXPECT_EQ(job->image().bytes, first.bytes);  // the same bytes, not an encode of their own
+    EXPECT_TRUE(job->stop(StopReason::user));
+    const JobImage cancelled = job->image();
+    EXPECT_EQ(cancelled.status.state, JobState::cancelled);
+    EXPECT_EQ(cancelled.bytes, first.bytes);
+
+    // Cancelled before anyone asked: encoded once, on the first request, then stored.
+    const auto other = std::make_shared<Job>("c", request, /*keep_progress=*/true, metrics);
+    EXPECT_TRUE(other->stop(StopReason::user));
+    const JobImage once = other->image();
+    ASSERT_TRUE(once.bytes);
+    EXPECT_EQ(other->image().bytes, once.bytes);
+    EXPECT_EQ(*once.bytes, *first.bytes);
 }
 
 TEST(Jobs, StatusWhileRunningShowsProgress) {

@@ -160,3 +160,48 @@ TEST(ServerOptions, HelpAndVersion) {
 
 }  // namespace
 }  // namespace tessera::server
+
+namespace tessera::server {
+namespace {
+
+TEST(ServerOptions, TokensHostsAndRaysFlags) {
+    const ServerOptions none = options({});
+    EXPECT_TRUE(none.token_file.empty());
+    EXPECT_FALSE(none.metrics_public);
+    EXPECT_TRUE(none.allowed_hosts.empty());
+    EXPECT_EQ(none.limits.max_rays, kDefaultMaxRays);
+
+    const ServerOptions o =
+        options({"--token-file", "/run/secrets/tokens", "--metrics-public", "--allowed-host",
+                 "a.test", "--allowed-host=b.test", "--max-rays", "2.5e9"});
+    EXPECT_EQ(o.token_file, "/run/secrets/tokens");
+    EXPECT_TRUE(o.metrics_public);
+    EXPECT_EQ(o.allowed_hosts, (std::vector<std::string>{"a.test", "b.test"}));
+    EXPECT_EQ(o.limits.max_rays, 2.5e9);
+    EXPECT_EQ(options({"--max-rays", "1000"}).limits.max_rays, 1000.0);
+
+    const ServerOptions e = options({}, {{"TESSERA_TOKEN_FILE", "/t"},
+                                         {"TESSERA_METRICS_PUBLIC", "1"},
+                                         {"TESSERA_ALLOWED_HOSTS", "a.test, b.test,"},
+                                         {"TESSERA_MAX_RAYS", "1e6"}});
+    EXPECT_EQ(e.token_file, "/t");
+    EXPECT_TRUE(e.metrics_public);
+    EXPECT_EQ(e.allowed_hosts, (std::vector<std::string>{"a.test", "b.test"}));
+    EXPECT_EQ(e.limits.max_rays, 1e6);
+    // The flags replace the variable's list.
+    EXPECT_EQ(
+        options({"--allowed-host", "c.test"}, {{"TESSERA_ALLOWED_HOSTS", "a.test"}}).allowed_hosts,
+        (std::vector<std::string>{"c.test"}));
+    EXPECT_FALSE(options({}, {{"TESSERA_METRICS_PUBLIC", "0"}}).metrics_public);
+
+    EXPECT_NE(error({"--max-rays", "0"}).find("--max-rays 0: must be between"), std::string::npos);
+    EXPECT_NE(error({"--max-rays", "lots"}).find("not a number"), std::string::npos);
+    EXPECT_NE(error({"--token-file", ""}).find("--token-file"), std::string::npos);
+    EXPECT_NE(error({}, {{"TESSERA_METRICS_PUBLIC", "maybe"}}).find("TESSERA_METRICS_PUBLIC"),
+              std::string::npos);
+    EXPECT_NE(error({"--token-file", "a", "--token-file", "b"}).find("given twice"),
+              std::string::npos);
+}
+
+}  // namespace
+}  // namespace tessera::server

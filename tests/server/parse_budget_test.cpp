@@ -42,5 +42,24 @@ TEST(ParseBudget, AShareWaitsForBytesGivenBack) {
     EXPECT_TRUE(second);
 }
 
+TEST(ParseBudget, AShareGrowsAsABodyArrivesAndGivesAllBack) {
+    ParseBudget budget(100);
+    {
+        auto reading = budget.empty_share();
+        ASSERT_TRUE(reading);
+        const auto soon = std::chrono::steady_clock::now() + milliseconds(10);
+        EXPECT_TRUE(reading.grow_to(30, soon));
+        EXPECT_TRUE(reading.grow_to(70, soon));
+        EXPECT_TRUE(reading.grow_to(50, soon));  // never shrinks
+        EXPECT_EQ(reading.bytes(), 70u);
+        EXPECT_EQ(budget.free_bytes(), 30u);
+        // Beyond what is free: refused by the deadline, the share as it was.
+        auto other = budget.take(30, milliseconds(0));
+        EXPECT_FALSE(reading.grow_to(80, std::chrono::steady_clock::now() + milliseconds(10)));
+        EXPECT_EQ(reading.bytes(), 70u);
+    }
+    EXPECT_EQ(budget.free_bytes(), 100u);
+}
+
 }  // namespace
 }  // namespace tessera::server

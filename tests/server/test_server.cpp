@@ -22,6 +22,7 @@ ServerOptions test_options() {
     o.max_queue = 4;
     o.max_streams = 4;
     o.examples_dir = TESSERA_SCENES_DIR;
+    o.allowed_hosts = {"t"};  // the Host of the tests' raw requests (a loopback bind checks it)
     return o;
 }
 
