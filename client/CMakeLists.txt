@@ -3,7 +3,9 @@
 add_library(tessera_client STATIC
     src/batch_tile.cpp
     src/distributed.cpp
-    src/stitch.cpp)
+    src/stitch.cpp
+    src/terminal_text.cpp
+    src/tile_answer.cpp)
 add_library(tessera::client ALIAS tessera_client)
 target_include_directories(tessera_client PUBLIC include)
 target_link_libraries(tessera_client

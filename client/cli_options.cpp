@@ -20,7 +20,8 @@ constexpr std::string_view kProgramHelp =
     "  tessera render SCENE -o OUT [--format png|pfm] [--region x,y,w,h]\n"
     "                 [--threads N] [--tile N] [--stats] [--spd]\n"
     "  tessera render SCENE -o OUT --server URL [--server URL ...]\n"
-    "                 [--tile 64] [--parallel N] [--retries 3]\n"
+    "                 [--tile 64] [--parallel N] [--retries 3] [--timeout 600]\n"
+    "                 [--token T]\n"
     "  tessera render SCENE --tiles N --index I -o TILE [--server URL]\n"
     "  tessera stitch SCENE -o OUT TILE...\n"
     "  tessera validate SCENE\n"
@@ -76,6 +77,9 @@ constexpr std::string_view kRenderHelp =
     "  --parallel N         requests in flight in all (default two per server)\n"
     "  --retries N          further attempts for a tile that fails, each on another server\n"
     "                       where there is one (default 3)\n"
+    "  --timeout S          seconds one tile's request may take in all (default 600)\n"
+    "  --token T            sent as \"Authorization: Bearer T\" to servers started with\n"
+    "                       --token-file (default: $TESSERA_TOKEN, which ps cannot show)\n"
     "\n"
     "For a batch scheduler (one task a tile):\n"
     "  --tiles N --index I  render tile I (0-based) of N, bands of rows, to OUT; its\n"
@@ -199,7 +203,8 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
     RenderArgs r;
     std::optional<ImageFormat> format;
     bool have_output = false, have_threads = false, have_tile = false, have_spd = false,
-         have_stats = false, have_parallel = false, have_retries = false;
+         have_stats = false, have_parallel = false, have_retries = false, have_timeout = false,
+         have_token = false;
     while (in.next()) {
         if (!in.is_option()) {
             if (!r.scene.empty()) {
@@ -230,7 +235,8 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
         }
         if (name != "-o" && name != "--output" && name != "--format" && name != "--region" &&
             name != "--threads" && name != "--tile" && name != "--server" && name != "--parallel" &&
-            name != "--retries" && name != "--tiles" && name != "--index") {
+            name != "--retries" && name != "--tiles" && name != "--index" && name != "--timeout" &&
+            name != "--token") {
             return in.error("unknown option " + std::string(name));
         }
         auto value = in.value();
@@ -271,6 +277,15 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
             auto n = parse_int(name, text, 0, 1000);
             if (!n) return in.error(n.error());
             r.retries = *n;
+        } else if (name == "--timeout") {
+            if (auto e = once(have_timeout)) return *e;
+            auto n = parse_int(name, text, 1, 86400);
+            if (!n) return in.error(n.error());
+            r.timeout_s = *n;
+        } else if (name == "--token") {
+            if (auto e = once(have_token)) return *e;
+            if (auto why = check_token("--token", text)) return in.error(*why);
+            r.token = std::string(text);
         } else if (name == "--tiles" || name == "--index") {
             auto& slot = name == "--tiles" ? r.tiles : r.index;
             if (slot) return in.error(std::string(name) + " given twice");
@@ -300,9 +315,12 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
         if (r.output == "-") return in.error("--tiles writes OUT and OUT.json: no -o -");
         if (r.servers.size() > 1) return in.error("--tiles renders one tile: at most one --server");
     }
-    if (r.servers.empty() && (have_parallel || have_retries)) {
-        return in.error(std::string(have_parallel ? "--parallel" : "--retries") +
-                        " applies to a render over servers (--server)");
+    if (r.servers.empty() && (have_parallel || have_retries || have_timeout || have_token)) {
+        const char* flag = have_parallel  ? "--parallel"
+                           : have_retries ? "--retries"
+                           : have_timeout ? "--timeout"
+                                          : "--token";
+        return in.error(std::string(flag) + " applies to a render over servers (--server)");
     }
     if (!r.servers.empty() && have_threads) {
         // Taken and dropped, it would look as if it counted: the servers' own --threads do.
@@ -392,6 +410,17 @@ Expected<Command, UsageError> parse_command_line(std::span<const std::string_vie
     if (first == "stitch") return parse_stitch(rest);
     if (first.starts_with("-")) return fail("unknown option " + std::string(first));
     return fail("unknown command " + quoted(first));
+}
+
+std::optional<std::string> check_token(std::string_view source, std::string_view token) {
+    if (token.empty()) return std::string(source) + ": empty";
+    if (token.size() > 4096) return std::string(source) + ": longer than 4096 characters";
+    for (const char c : token) {
+        if (c < 0x21 || c > 0x7e) {
+            return std::string(source) + ": only printable ASCII without spaces (RFC 6750)";
+        }
+    }
+    return std::nullopt;
 }
 
 bool has_extension(std::string_view path, std::string_view extension) {

@@ -33,6 +33,8 @@ struct RenderArgs {
     std::vector<std::string> servers;  // --server URL, repeatable: render over them
     int parallel = 0;                  // requests in flight in all; 0: two per server
     int retries = 3;
+    int timeout_s = 600;  // --timeout: the whole of one tile's request
+    std::string token;    // --token (main falls back to TESSERA_TOKEN); never printed
     std::optional<int> tiles, index;  // --tiles N --index I: tile I of N alone, for batches
 };
 
@@ -56,6 +58,10 @@ struct UsageError {
 
 // Parses the arguments after the program name.
 Expected<Command, UsageError> parse_command_line(std::span<const std::string_view> args);
+
+// Why `token` cannot be a bearer token (RFC 6750's characters: printable ASCII, no spaces),
+// naming `source` but never the token itself; nothing when it can.
+std::optional<std::string> check_token(std::string_view source, std::string_view token);
 
 // Whether `path` ends in `extension` (".pfm"), ignoring case.
 bool has_extension(std::string_view path, std::string_view extension);

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <new>
 #include <string>
 #include <string_view>
@@ -81,6 +82,16 @@ std::vector<std::uint8_t> render_over_servers(const RenderArgs& args, const Scen
     o.tile_size = args.tile_size;
     o.parallel = args.parallel;
     o.retries = args.retries;
+    o.timeout_s = args.timeout_s;
+    o.token = args.token;
+    if (o.token.empty()) {
+        if (const char* env = std::getenv("TESSERA_TOKEN"); env != nullptr && *env != '\0') {
+            if (auto why = check_token("TESSERA_TOKEN", env)) {
+                throw Failure{kExitUsage, "tessera render: " + *why};
+            }
+            o.token = env;
+        }
+    }
     o.format = args.format;
     o.region = region;
     o.cancel = InterruptGuard::cancel_flag();
@@ -109,7 +120,7 @@ std::vector<std::uint8_t> render_over_servers(const RenderArgs& args, const Scen
 // The image (or tile) rendered here.
 std::vector<std::uint8_t> render_here(const RenderArgs& args, const SceneInput& in,
                                       const std::optional<Region>& region) {
-    const World world = build_world(in.scene, args.scene);
+    const World world = build_world(in.scene, args.scene, args.threads);
     RenderOptions options;
     options.region = region;
     options.threads = args.threads;

@@ -79,9 +79,9 @@ SceneInput load_scene(const std::string& path) {
 }
 
 // World refuses only scenes that parse_scene would have refused; reported the same way.
-World build_world(const Scene& scene, const std::string& path) {
+World build_world(const Scene& scene, const std::string& path, int threads) {
     try {
-        return World(scene);
+        return World(scene, threads);
     } catch (const SceneException& e) {
         throw Failure{kExitUsage, describe(display_name(path), e.error())};
     }

@@ -29,7 +29,8 @@ struct SceneInput {
 // or the text starts with an NFF entity, else JSON. Throws Failure.
 SceneInput load_scene(const std::string& path);
 
-// Builds the world; throws Failure, described as load_scene() does.
-World build_world(const Scene& scene, const std::string& path);
+// Builds the world on at most `threads` threads (0: the build's default); throws Failure,
+// described as load_scene() does.
+World build_world(const Scene& scene, const std::string& path, int threads);
 
 }  // namespace tessera::client

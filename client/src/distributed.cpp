@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "tessera/client/terminal_text.h"
+#include "tessera/client/tile_answer.h"
 #include "tessera/image.h"
 #include "tessera/nff.h"
 #include "tessera/render.h"
@@ -64,15 +66,23 @@ double header_ms(const httplib::Response& r, const char* name) {
     return v.empty() ? 0.0 : std::atof(v.c_str()) / 1000;
 }
 
-// The server's own error message (the API's one error shape), or the status line.
-std::string error_message(const httplib::Response& r) {
+// The server's own error message (the API's one error shape), or the status line; escaped,
+// for it goes to a terminal.
+std::string error_message(int status, const std::string& body) {
     try {
-        const auto j = nlohmann::json::parse(r.body);
-        return j.at("error").at("message").get<std::string>();
+        const auto j = nlohmann::json::parse(body);
+        return escape_for_terminal(j.at("error").at("message").get<std::string>());
     } catch (const std::exception&) {
-        return "HTTP " + std::to_string(r.status);
+        return "HTTP " + std::to_string(status);
     }
 }
+
+// A request in flight and when it must be over (Scheduler::watch stops it then).
+struct Deadline {
+    httplib::Client* client = nullptr;
+    Clock::time_point at;
+    bool expired = false;
+};
 
 class Scheduler {
   public:
@@ -106,11 +116,19 @@ class Scheduler {
             1,
             std::min<int>(o_.parallel > 0 ? o_.parallel : 2 * static_cast<int>(o_.servers.size()),
                           static_cast<int>(tiles_.size())));
+        deadlines_.assign(static_cast<std::size_t>(workers), Deadline{});
+        std::thread watcher([this] { watch(); });
         std::vector<std::thread> pool;
         for (int w = 0; w < workers; ++w)
-            pool.emplace_back([this] { work(); });
+            pool.emplace_back([this, w] { work(static_cast<std::size_t>(w)); });
         for (auto& t : pool)
             t.join();
+        {
+            std::lock_guard lock(mutex_);
+            watching_ = false;
+        }
+        ready_.notify_all();
+        watcher.join();
         if (error_) return Unexpected{*error_};
         const auto stitch_start = Clock::now();
         result_.image = o_.format == ImageFormat::png ? encode_png(rgb8_) : encode_pfm(floats_);
@@ -123,7 +141,7 @@ class Scheduler {
   private:
     // A worker: takes the next tile, sends it to the least busy server it has not failed on,
     // puts it back for another server on a retryable failure.
-    void work() {
+    void work(std::size_t worker) {
         std::map<std::size_t, std::unique_ptr<httplib::Client>> clients;  // kept: keep-alive
         for (;;) {
             Pending p;
@@ -147,11 +165,29 @@ class Scheduler {
             }
             auto& client = clients[server];
             if (!client) client = make_client(o_.servers[server]);
+            {
+                std::lock_guard lock(mutex_);
+                deadlines_[worker] = {client.get(), Clock::now() + std::chrono::seconds(o_.timeout_s)};
+            }
             Attempt a = attempt(*client, tiles_[p.tile]);
-            double stitch_s = 0;
-            if (a.outcome == Attempt::Outcome::done && !paste(tiles_[p.tile], a.body, stitch_s)) {
+            bool expired = false;
+            {
+                std::lock_guard lock(mutex_);
+                expired = deadlines_[worker].expired;
+                deadlines_[worker] = Deadline{};
+            }
+            if (expired) {
+                a = Attempt{};
                 a.outcome = Attempt::Outcome::retry;
-                a.why = "an answer that is not an image of the tile's size";
+                a.why = "no whole answer within " + std::to_string(o_.timeout_s) + " s";
+                client.reset();  // its connection was shut down under it
+            }
+            double stitch_s = 0;
+            if (a.outcome == Attempt::Outcome::done) {
+                if (auto why = paste(tiles_[p.tile], a.body, stitch_s)) {
+                    a.outcome = Attempt::Outcome::retry;
+                    a.why = *why;
+                }
             }
             std::lock_guard lock(mutex_);
             --in_flight_[server];
@@ -204,6 +240,22 @@ class Scheduler {
         }
     }
 
+    // Stops every request that has outlived its deadline. cpp-httplib's timeouts are per read
+    // and write: a server that sends a byte now and then would hold a worker forever.
+    void watch() {
+        std::unique_lock lock(mutex_);
+        while (watching_) {
+            const auto now = Clock::now();
+            for (Deadline& d : deadlines_) {
+                if (d.client != nullptr && !d.expired && now >= d.at) {
+                    d.expired = true;
+                    d.client->stop();  // thread-safe: shuts the socket, the request fails
+                }
+            }
+            ready_.wait_for(lock, std::chrono::milliseconds(20));
+        }
+    }
+
     bool finished_locked() const {
         const bool cancelled = o_.cancel && o_.cancel->load();
         if (cancelled && !error_) error_ = DistributedError{false, "cancelled"};
@@ -238,47 +290,99 @@ class Scheduler {
         // Without it, on a kept connection the body waits for the ACK of the headers, which
         // the server delays (Nagle against delayed ACK): 40 ms a tile.
         c->set_tcp_nodelay(true);
+        if (!o_.token.empty()) c->set_bearer_token_auth(o_.token);
         return c;
     }
 
     Attempt attempt(httplib::Client& client, const Region& r) {
         Attempt a;
-        const std::string path = std::string("/v1/render?format=") +
-                                 (o_.format == ImageFormat::png ? "png" : "pfm") +
-                                 "&region=" + std::to_string(r.x) + "," + std::to_string(r.y) +
-                                 "," + std::to_string(r.width) + "," + std::to_string(r.height);
+        httplib::Request req;
+        req.method = "POST";
+        req.path = std::string("/v1/render?format=") +
+                   (o_.format == ImageFormat::png ? "png" : "pfm") + "&region=" +
+                   std::to_string(r.x) + "," + std::to_string(r.y) + "," + std::to_string(r.width) +
+                   "," + std::to_string(r.height);
+        req.body = std::string(text_);
+        req.set_header("Content-Type", content_type_);
+        // The body is kept only up to what the answer can be: a tile's file, or an error's
+        // JSON. Counted as it arrives and after any Content-Encoding is undone, so that
+        // neither a long body nor a small gzip bomb is held in memory.
+        int status = 0;
+        std::size_t limit = 0;
+        std::string refused;  // why the answer was cut off, when it was
+        req.response_handler = [&](const httplib::Response& res) {
+            status = res.status;
+            limit = status == 200 ? max_tile_bytes(o_.format, r.width, r.height) : kMaxErrorBytes;
+            // The length on the wire says nothing of the inflated size: that is counted below.
+            const std::string length = res.get_header_value("Content-Length");
+            const std::string encoding = res.get_header_value("Content-Encoding");
+            const unsigned long long declared = std::strtoull(length.c_str(), nullptr, 10);
+            if ((encoding.empty() || encoding == "identity") && declared > limit) {
+                refused = "an answer of " + std::to_string(declared) +
+                          " bytes, more than the tile can be (" + std::to_string(limit) + ")";
+                return false;
+            }
+            a.trace_s = header_ms(res, "X-Render-Ms");
+            a.encode_s = header_ms(res, "X-Encode-Ms");
+            a.rays = std::strtoull(res.get_header_value("X-Rays").c_str(), nullptr, 10);
+            a.samples = std::strtoull(res.get_header_value("X-Samples").c_str(), nullptr, 10);
+            return true;
+        };
+        req.content_receiver = [&](const char* data, std::size_t n, std::uint64_t, std::uint64_t) {
+            if (a.body.size() + n > limit) {
+                refused = "an answer of more than " + std::to_string(limit) +
+                          " bytes (after decompression), more than the tile can be";
+                return false;
+            }
+            a.body.append(data, n);
+            return true;
+        };
         const auto start = Clock::now();
-        const auto res = client.Post(path, std::string(text_), content_type_.c_str());
+        const auto res = client.send(req);
         a.request_s = seconds_since(start);
+        if (!refused.empty()) {
+            a = Attempt{};
+            a.outcome = Attempt::Outcome::retry;
+            a.why = refused;
+            return a;
+        }
         if (!res) {
             a.outcome = Attempt::Outcome::retry;
             a.unreachable = true;
             a.why = describe(res.error());
             return a;
         }
-        if (res->status == 200) {
+        if (status == 200) {
             a.outcome = Attempt::Outcome::done;
-            a.body = std::move(res->body);
-            a.trace_s = header_ms(*res, "X-Render-Ms");
-            a.encode_s = header_ms(*res, "X-Encode-Ms");
-            a.rays = std::strtoull(res->get_header_value("X-Rays").c_str(), nullptr, 10);
-            a.samples = std::strtoull(res->get_header_value("X-Samples").c_str(), nullptr, 10);
             return a;
         }
-        a.why = error_message(*res);
+        a.why = error_message(status, a.body);
+        if (status == 401) {
+            // Not retried: the servers of one render share their tokens.
+            a.outcome = Attempt::Outcome::fatal;
+            a.why = o_.token.empty()
+                        ? "401: the server needs a token (--token, or TESSERA_TOKEN)"
+                        : "401: the server refused the token (--token, or TESSERA_TOKEN)";
+            return a;
+        }
         // Busy, draining, broken or gone: another server may do it. A refusal of the scene
         // or of the request would be refused everywhere.
-        const bool retryable = res->status == 408 || res->status == 429 || res->status >= 500;
+        const bool retryable = status == 408 || status == 429 || status >= 500;
         a.outcome = retryable ? Attempt::Outcome::retry : Attempt::Outcome::fatal;
-        a.invalid_scene = res->status == 400 || res->status == 422;
+        a.invalid_scene = status == 400 || status == 422;
         return a;
     }
 
     // Decodes a tile and pastes it into the result (tiles do not overlap: no lock needed for
-    // the pixels). False for an answer that is not an image of the tile's size.
-    bool paste(const Region& r, const std::string& body, double& seconds) {
+    // the pixels). Says why not for an answer that is not an image of the tile's size.
+    std::optional<std::string> paste(const Region& r, const std::string& body, double& seconds) {
         const auto start = Clock::now();
         bool ok = false;
+        // The header first: a small file may claim a huge image, which decoding would allocate.
+        if (auto why = check_tile_header(o_.format, body, r.width, r.height)) {
+            seconds = seconds_since(start);
+            return "an answer that is " + *why;
+        }
         if (o_.format == ImageFormat::png) {
             const auto tile = decode_png(body);
             ok = tile && tile->width == r.width && tile->height == r.height;
@@ -295,7 +399,8 @@ class Scheduler {
             if (ok) floats_.paste(*tile, r.x - region_.x, r.y - region_.y);
         }
         seconds = seconds_since(start);
-        return ok;
+        if (!ok) return std::string("an answer that is not an image of the tile's size");
+        return std::nullopt;
     }
 
     std::string_view text_;
@@ -314,6 +419,8 @@ class Scheduler {
     std::vector<double> backoff_;                // per server: the last rest, seconds
     int active_ = 0, done_ = 0;
     mutable std::optional<DistributedError> error_;
+    std::vector<Deadline> deadlines_;  // per worker
+    bool watching_ = true;
     DistributedResult result_;
     Clock::time_point start_;
 };

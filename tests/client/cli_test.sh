@@ -325,6 +325,45 @@ run 1 render "$MINIMAL" -o "$T/x.png" --server http://127.0.0.1:9 --retries 0
 stderr_has "http://127.0.0.1:9: cannot connect"
 [[ ! -e "$T/x.png" ]] || fail "a failed render wrote x.png"
 
+check "--token and TESSERA_TOKEN are sent as a bearer token (the flag wins); a 401 exits 1, token unprinted"
+run 2 render "$MINIMAL" -o "$T/x.png" --token abc
+stderr_has "--token applies to a render over servers"
+run 2 render "$MINIMAL" -o "$T/x.png" --server http://127.0.0.1:9 --token "a b"
+stderr_has "--token: only printable ASCII without spaces"
+# A server that refuses every token and writes down the Authorization header it got.
+python3 - "$T/auth" >"$T/port" <<'PY' &
+import http.server, sys
+class H(http.server.BaseHTTPRequestHandler):
+    def do_POST(self):
+        self.rfile.read(int(self.headers.get("Content-Length", 0)))
+        open(sys.argv[1], "a").write(self.headers.get("Authorization", "-") + "\n")
+        body = b'{"error": {"code": "unauthorized", "message": "a token is needed"}}'
+        self.send_response(401)
+        self.send_header("WWW-Authenticate", "Bearer")
+        self.send_header("Content-Type", "application/json")
+        self.send_header("Content-Length", str(len(body)))
+        self.end_headers()
+        self.wfile.write(body)
+    def log_message(self, *a): pass
+s = http.server.HTTPServer(("127.0.0.1", 0), H)
+print(s.server_address[1], flush=True)
+s.serve_forever()
+PY
+AUTH_PID=$!
+for _ in $(seq 50); do [[ -s "$T/port" ]] && break; sleep 0.1; done
+AUTH_URL="http://127.0.0.1:$(cat "$T/port")"
+run 1 render "$MINIMAL" -o "$T/x.png" --server "$AUTH_URL" --parallel 1
+stderr_has "server $AUTH_URL: 401: the server needs a token (--token, or TESSERA_TOKEN)"
+TESSERA_TOKEN=from-env run 1 render "$MINIMAL" -o "$T/x.png" --server "$AUTH_URL" --parallel 1
+stderr_has "401: the server refused the token"
+TESSERA_TOKEN=from-env run 1 render "$MINIMAL" -o "$T/x.png" --server "$AUTH_URL" --parallel 1 --token from-flag
+stderr_has "401: the server refused the token"
+! grep -q "from-" "$T/stderr" || fail "the token was printed: $(cat "$T/stderr")"
+kill "$AUTH_PID"
+[[ "$(cat "$T/auth")" == $'-\nBearer from-env\nBearer from-flag' ]] ||
+    fail "the server got these Authorization headers: $(cat "$T/auth")"
+[[ ! -e "$T/x.png" ]] || fail "a refused render wrote x.png"
+
 BALLS="$SCENES/spd/balls.nff"
 TEAPOT="$SCENES/spd/teapot.nff"
 [[ -f "$BALLS" && -f "$TEAPOT" ]] || fail "no SPD scenes in $SCENES/spd"

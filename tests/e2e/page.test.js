@@ -83,8 +83,9 @@ const policyViolations = [];  // console messages of the browser refusing someth
 
 before(async () => {
     fs.mkdirSync(outDir, {recursive: true});
+    // --max-rays: the long scene below (minutes on one thread) is over the default worst case.
     server = await startServer(["--max-concurrent", "1", "--max-queue", "0",
-                                "--charts-dir", fixtures]);
+                                "--charts-dir", fixtures, "--max-rays", "1e13"]);
     profile = fs.mkdtempSync(path.join(os.tmpdir(), "tessera-e2e-chromium-"));
     const args = ["--headless=new", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update",
@@ -514,6 +515,89 @@ test("works on a narrow, phone-sized window", async () => {
     await shot(page, "12-phone.png", {fullPage: true});
     assert.deepEqual(log.errors, []);
     await page.close();
+});
+
+test("a server with --token-file: the page asks for the token, again when wrong, and keeps it", async () => {
+    const dir = fs.mkdtempSync(path.join(os.tmpdir(), "tessera-e2e-tokens-"));
+    const token = "e2e-Token_0123456789";
+    fs.writeFileSync(path.join(dir, "tokens"), `# the browser test's token\n${token}\n`);
+    const guarded = await startServer(["--token-file", path.join(dir, "tokens")]);
+    const page = await browser.newPage();
+    try {
+        page.setDefaultTimeout(ms(30000));
+        const requests = [];
+        page.on("request", (r) => requests.push({url: r.url(), auth: r.headers()["authorization"]}));
+        page.on("pageerror", (e) => pageErrors.push(e.message));
+        page.on("console", (m) => {
+            if (/Content Security Policy|Refused to/i.test(m.text())) policyViolations.push(m.text());
+        });
+        const api = await fetch(`${guarded.url}v1/examples`);
+        assert.equal(api.status, 401);
+        assert.equal(api.headers.get("www-authenticate"), "Bearer");
+        assert.equal((await api.json()).error.code, "unauthorized");
+
+        // The page's files come without a token; its first API call asks for one.
+        await page.goto(guarded.url);
+        await page.waitForSelector("#token-dialog[open]");
+        assert.match(await page.textContent("#token-message"), /needs a token/);
+        assert.ok(await page.evaluate(() => document.activeElement.id === "token-input"), "focus in the field");
+        await shot(page, "13-token-asked.png");
+
+        // A wrong token: asked again, saying so.
+        await page.fill("#token-input", "not-the-token");
+        await page.press("#token-input", "Enter");
+        await page.waitForFunction(() => /refused/.test(document.querySelector("#token-message").textContent));
+        assert.ok(await page.isVisible("#token-dialog[open]"));
+        assert.equal(await page.getAttribute("#token-input", "aria-invalid"), "true");
+        await shot(page, "14-token-refused.png");
+
+        await page.fill("#token-input", token);
+        await page.click("#token-form button[type=submit]");
+        await page.waitForFunction(() => document.querySelector("#editor textarea").value.length > 0);
+        assert.ok(await page.isHidden("#token-dialog"), "the dialog is gone");
+        assert.equal(await page.evaluate(() => sessionStorage.getItem("tessera.token.v1")), token);
+
+        // A render: its tiles come through the fetch-based event stream, with the token.
+        await page.selectOption("#example", "soft-shadows");
+        await page.waitForFunction(() => document.querySelector("#editor textarea").value.includes('"rect"'));
+        await setKnob(page, "#k-depth", 3);
+        await page.click("#render");
+        await page.waitForFunction(() => {
+            const j = window.tessera.job;
+            return j && j.active && j.tilesDone > 0;
+        }, null, {timeout: ms(30000)});
+        const live = await page.evaluate(() => ({
+            stream: window.tessera.job.events.constructor.name, noEvents: !!window.tessera.job.noEvents,
+        }));
+        assert.deepEqual(live, {stream: "FetchEventSource", noEvents: false});
+        await waitState(page, "done", ms(60000));
+        await page.waitForSelector("#final:not([hidden])");
+        const done = await pageJob(page);
+        assert.equal(done.tilesDone, done.tilesTotal);
+        await shot(page, "15-token-rendered.png");
+        const events = requests.filter((r) => /\/v1\/jobs\/[^/]+\/events$/.test(r.url));
+        assert.ok(events.length >= 1, "the events were fetched");
+        assert.ok(events.every((r) => r.auth === `Bearer ${token}`), JSON.stringify(events));
+        const api2 = requests.filter((r) => new URL(r.url).pathname.startsWith("/v1/"));
+        assert.ok(api2.every((r) => r.auth === undefined || r.auth === `Bearer ${token}` ||
+                                    r.auth === "Bearer not-the-token"));
+        assert.ok(api2.filter((r) => r.auth === `Bearer ${token}`).length >= 4);
+
+        // Reloaded in the same tab: the token is kept, nothing is asked.
+        await page.reload();
+        await page.waitForFunction(() => document.querySelector("#editor textarea").value.length > 0);
+        assert.ok(await page.isHidden("#token-dialog"), "no question after a reload");
+        assert.equal(await page.evaluate(() => sessionStorage.getItem("tessera.token.v1")), token);
+        await shot(page, "16-token-reloaded.png");
+
+        // The token is in no URL the page asked for, and not in the server's log.
+        assert.ok(requests.every((r) => !r.url.includes(token)), "no token in a URL");
+        assert.ok(!guarded.stderr().includes(token), "no token in the server's log");
+    } finally {
+        await page.close();
+        await stopServer(guarded);
+        fs.rmSync(dir, {recursive: true, force: true});
+    }
 });
 
 test("no script error and nothing refused by the page's policy, on any page", () => {

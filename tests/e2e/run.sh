@@ -14,4 +14,4 @@ chromium="${CHROMIUM:-/usr/bin/chromium}"
 if [ ! -d node_modules/playwright-core ]; then
     npm ci --no-audit --no-fund --loglevel=error
 fi
-exec node --test --test-reporter=spec json-text.test.js page.test.js
+exec node --test --test-reporter=spec json-text.test.js event-stream.test.js auth.test.js page.test.js

@@ -30,7 +30,11 @@ struct DistributedOptions {
     int tile_size = 64;
     int parallel = 0;     // requests in flight in all; 0: two per server
     int retries = 3;      // further attempts for a failed tile, on another server where possible
-    int timeout_s = 600;  // for one tile's request
+    // The whole of one tile's request (connecting, sending, the server's render, the answer),
+    // however slowly the bytes come: past it the request is dropped and the tile retried.
+    int timeout_s = 600;
+    // Sent as "Authorization: Bearer TOKEN" on every request when not empty; never printed.
+    std::string token;
     ImageFormat format = ImageFormat::png;  // of the result, and of the tiles on the wire
     std::optional<Region> region;           // default: the whole image
     std::function<void(const DistributedProgress&)> on_progress;  // never two calls at once
