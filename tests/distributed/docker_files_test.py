@@ -87,6 +87,25 @@ for name in replicas:
           f"compose.yaml: {name}: stop_grace_period {grace}s is not above the drain")
 check(services["nginx"]["build"]["target"] in stages, "compose.yaml: nginx's target is no stage")
 
+# Tokens and exposure (docs/http-api.md, "Tokens"): compose publishes on the loopback only, and
+# every replica reads its tokens from a secret; nginx passes the client's Host (with its port,
+# which the replicas compare a browser's Origin with) and leaves Authorization alone.
+for port in services["nginx"]["ports"]:
+    check(str(port).startswith("127.0.0.1:"),
+          f"compose.yaml: nginx publishes {port} beyond this machine's loopback")
+compose_secrets = compose.get("secrets", {})
+for name in replicas:
+    s = services[name]
+    token_file = s["environment"].get("TESSERA_TOKEN_FILE", "")
+    names = [x if isinstance(x, str) else x["source"] for x in s.get("secrets", [])]
+    check(any(token_file == f"/run/secrets/{n}" and n in compose_secrets for n in names),
+          f"compose.yaml: {name}: TESSERA_TOKEN_FILE {token_file!r} is no secret it mounts")
+check(re.search(r"proxy_set_header Host \$http_host;", nginx) is not None,
+      "nginx.conf: the Host sent on is not the client's $http_host")
+check(re.search(r"proxy_set_header Authorization", nginx) is None
+      and "proxy_pass_request_headers off" not in nginx,
+      "nginx.conf: the Authorization header does not pass through")
+
 # Kubernetes.
 objects = {}
 for name in sorted(os.listdir(os.path.join(DOCKER, "k8s"))):
@@ -106,6 +125,14 @@ check(str(pod["securityContext"]["runAsUser"]) == image_user,
       f"deployment: runAsUser is not the image's user {image_user}")
 check(all(k in container["resources"].get(kind, {}) for kind in ("requests", "limits")
           for k in ("cpu", "memory")), "deployment: cpu and memory requests and limits")
+token_file = env.get("TESSERA_TOKEN_FILE", "")
+secret_volumes = {v["name"]: v["secret"]["secretName"] for v in pod["volumes"] if "secret" in v}
+mounts = [m for m in container["volumeMounts"] if m["name"] in secret_volumes
+          and token_file.startswith(m["mountPath"].rstrip("/") + "/")]
+check(len(mounts) == 1 and mounts[0].get("readOnly"),
+      f"deployment: TESSERA_TOKEN_FILE {token_file!r} is not in a read-only Secret volume")
+check(str(env.get("TESSERA_HOST")) != "0.0.0.0" or token_file,
+      "deployment: listens on every address without tokens")
 service = objects[("Service", "tessera-server")]
 check(service["spec"]["selector"] == deployment["spec"]["selector"]["matchLabels"],
       "service: its selector is not the deployment's labels")
