@@ -14,6 +14,7 @@ add_executable(renderer_tests
     renderer/bundle_cull_test.cpp
     renderer/bvh_test.cpp
     renderer/camera_test.cpp
+    renderer/cancel_test.cpp
     renderer/cluttered_scene.cpp
     renderer/adaptive_sampling_test.cpp
     renderer/determinism_test.cpp
@@ -39,21 +40,26 @@ add_executable(renderer_tests
     renderer/terminator_test.cpp
     renderer/tiles_test.cpp
     renderer/validate_test.cpp
+    renderer/work_estimate_test.cpp
     renderer/world_test.cpp
+    renderer/world_threads_test.cpp
 )
 target_include_directories(renderer_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer/src)
 target_link_libraries(renderer_tests PRIVATE tessera::renderer GTest::gtest_main ZLIB::ZLIB tessera_warnings tessera_fp)
 target_compile_definitions(renderer_tests PRIVATE
     TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
-    TESSERA_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+    TESSERA_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+    TESSERA_RENDERER_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/renderer/data")
 # Under ThreadSanitizer (the tsan preset) only what runs threads is registered: of the
-# renderer, the tiles and determinism tests (thread pools, cancellation) and the PNG
-# encoder's (bands on threads); the server's and the
+# renderer, the tiles, determinism and cancellation tests (thread pools, cancel flags), the
+# threaded BVH builds, the renders on two threads that count rays (SPD, the work estimate) and
+# the PNG encoder's (bands on threads); the server's and the
 # client's tests; the server as a process; the cluster test. The rest is single-threaded and
 # runs under ASan and UBSan (the asan preset) with everything else.
 set(tsan_only_threads "")
 if(TESSERA_SANITIZER STREQUAL "thread")
-    set(tsan_only_threads TEST_FILTER "Tiles.*:Determinism.*:*/Determinism.*:PngEncoder.*")
+    set(tsan_only_threads TEST_FILTER
+        "Tiles.*:Determinism.*:*/Determinism.*:Cancel.*:Bvh.ThreadsBuildTheSameTree:WorldThreads.*:Spd.*RayCounts*:WorkEstimate.Bounds*:PngEncoder.*")
 endif()
 gtest_discover_tests(renderer_tests DISCOVERY_TIMEOUT 60 ${tsan_only_threads})
 
@@ -94,9 +100,12 @@ endif()
 # The client library: distributed renders against in-process servers, batch tiles, stitch.
 add_executable(client_tests
     client/distributed_test.cpp
-    client/stitch_test.cpp)
+    client/hostile_server_test.cpp
+    client/stitch_test.cpp
+    client/terminal_text_test.cpp
+    client/tile_answer_test.cpp)
 target_link_libraries(client_tests PRIVATE tessera::client tessera::server GTest::gtest_main
-                      tessera_warnings)
+                      ZLIB::ZLIB tessera_warnings)
 gtest_discover_tests(client_tests DISCOVERY_TIMEOUT 60)
 
 # Three servers behind a real nginx (config generated from docker/nginx.conf) on loopback:
@@ -128,3 +137,17 @@ if(NOT TESSERA_SANITIZER STREQUAL "thread")
                           tessera_warnings)
     gtest_discover_tests(bench_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# The golden images (tests/golden/): every example scene and both SPD scenes, rendered by the
+# CLI, against the stored references with zero tolerance, in every build (the determinism
+# promise covers Release, PGO and the sanitizer builds). scripts/update-golden.sh regenerates
+# them; the last run's renders are kept in golden-actual/ in the build folder.
+add_test(NAME golden_images
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check
+                 --tessera $<TARGET_FILE:tessera> --source ${PROJECT_SOURCE_DIR}
+                 --out ${CMAKE_BINARY_DIR}/golden-actual)
+math(EXPR golden_timeout "120 * ${TESSERA_TEST_SLOWDOWN}")
+set_tests_properties(golden_images PROPERTIES TIMEOUT ${golden_timeout})
+# ...and that check fails on references one pixel or one float hash off.
+add_test(NAME golden_selftest
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_selftest.py $<TARGET_FILE:tessera>)

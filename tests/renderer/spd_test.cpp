@@ -87,10 +87,11 @@ struct Published {
     std::uint64_t hits, reflected, refracted, shadow;
 };
 
-// Within 10% of the published count (both zero counts as equal).
+// Within 0.1% of the published count, as docs/nff.md and docs/performance.md claim (both zero
+// counts as equal); any classical ray tracer lands within 10%, this one within 0.1%.
 void expect_close(const char* what, std::uint64_t measured, std::uint64_t published) {
     const double m = static_cast<double>(measured), p = static_cast<double>(published);
-    EXPECT_LE(std::abs(m - p), 0.1 * p)
+    EXPECT_LE(std::abs(m - p), 0.001 * p)
         << what << ": measured " << measured << ", published " << published;
 }
 

@@ -31,7 +31,7 @@ TEST(FarSphere, OursHitsAndMissesExactlyAtEveryDistance) {
         const FarSphere f = far_sphere(d, 48);
         EXPECT_EQ(f.tessera_pixels.failures, 0u) << "distance " << d;
         EXPECT_EQ(f.tessera_grazing.failures, 0u) << "distance " << d;  // 1e-5 r from tangent
-        EXPECT_LT(f.tessera_t_error, 1e-12) << "distance " << d;
+        EXPECT_LT(f.tessera_t_error, 2e-14) << "distance " << d;        // docs/stability.md, mode 1
         EXPECT_GT(f.tessera_pixels.trials, 2000u);
     }
 }
@@ -81,13 +81,16 @@ TEST(Offsets, EveryFixedEpsilonFailsAtSomeScale) {
 }
 
 TEST(Offsets, OursAgreeWithTheUnitScaleImageAtEveryScale) {
-    const ScaleReference ref = scale_reference(small_whitted(), 1);
+    // docs/stability.md, mode 2: at 160x120, no pixel off by more than 2/255 at any scale.
+    Scene whitted = example_scene("whitted");
+    whitted.image = {160, 120};
+    const ScaleReference ref = scale_reference(whitted, 2);
     for (double translation : {0.0, 1e2, 1e4}) {
         for (double scale = 1e-4; scale <= 1.01e5; scale *= 10) {
-            const ScaleCase c = scale_case(ref, scale, translation, {}, 1);
-            // The target: fewer than 0.1% of the pixels off by more than 2/255.
-            EXPECT_LT(c.tessera.rate(), 0.001) << "scale " << scale << " moved " << translation
-                                               << " sizes: " << c.tessera.failures << " pixels";
+            const ScaleCase c = scale_case(ref, scale, translation, {}, 2);
+            EXPECT_EQ(c.tessera.failures, 0u) << "scale " << scale << " moved " << translation
+                                              << " sizes: " << c.tessera.failures << " pixels";
+            EXPECT_EQ(c.tessera.trials, 160u * 120);
             EXPECT_EQ(c.tessera_nonfinite.failures, 0u);
         }
     }
