@@ -68,6 +68,15 @@ if(TESSERA_BUILD_TESTS)
                      --server $<TARGET_FILE:tessera-server> --clients 4 --seconds 2 --rounds 1)
 endif()
 
+# The threads concurrent heavy renders keep busy, against --threads (bench/threads.py); here a
+# small mesh, only to prove it runs (it fails on a busy thread over the bound all the same).
+if(TESSERA_BUILD_TESTS)
+    add_test(NAME bench_threads_runs
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/threads.py
+                     --server $<TARGET_FILE:tessera-server> --threads 1 --concurrent 2
+                     --triangles 20000 --size 64x48)
+endif()
+
 # bench/compare.py writes its tables into docs/performance.md: the writer on made-up results.
 if(TESSERA_BUILD_TESTS)
     add_test(NAME bench_compare_docs

@@ -16,7 +16,11 @@
   their bytes from one budget; those beyond it get 503 with Retry-After, and the server's
   memory stays within the budget and a bounded overhead;
 - the time limit: a render stopped by --render-timeout-s answers 413 render_timeout, and a
-  DELETE ends a running job within a second.
+  DELETE ends a running job within a second;
+- a tiny scene whose one pixel branches into 2^31 rays (38 parallel planes that reflect and
+  transmit at full weight, max_depth 30, min_weight 0): the time limit, DELETE, a client gone
+  and SIGTERM's drain each stop it within a second of being asked (before, it traced for
+  minutes whatever asked it to stop, and its time limit answered 200).
 
 Run by ctest as:  python3 faults_test.py TESSERA_SERVER
 Waits are generous and only catch hangs; nothing here asserts a speed.
@@ -26,6 +30,7 @@ import os
 import re
 import signal
 import socket
+import subprocess
 import sys
 import threading
 import time
@@ -49,6 +54,16 @@ def scene(width, height, samples):
 
 
 LONG = scene(256, 256, 4096)  # minutes of tracing; its tile rows are short
+# One pixel, one sample, a ray tree of 2^31 rays: 3 KB that used to trace for days.
+EXPONENTIAL = json.dumps({
+    "image": {"width": 1, "height": 1},
+    "camera": {"position": [0, 0, 0], "look_at": [0, 0, 1], "fov": 10},
+    "render": {"max_depth": 30, "min_weight": 0},
+    "materials": {"ghost": {"diffuse": 0, "reflectivity": 1, "transparency": 1, "ior": 1}},
+    "lights": [{"type": "point", "position": [0, 5, 0]}],
+    "objects": [{"type": "plane", "point": [0, 0, z - 18.5], "normal": [0, 0, 1],
+                 "material": "ghost"} for z in range(38)],
+}).encode()
 SMALL = scene(8, 8, 1)
 
 
@@ -391,6 +406,57 @@ def timeout_answers_413():
         server.stop()
 
 
+def exponential_tree_stops():
+    check("a 1x1 scene of 2^31 rays: its time limit, DELETE, a client gone and SIGTERM stop it")
+    bound = 1.0 * SLOWDOWN  # the promise is 100 ms; this only catches a render not stopping
+    server = Server(SERVER, "--threads", "1", "--max-concurrent", "1", "--render-timeout-s", "1",
+                    "--drain-timeout-s", "1")
+    try:
+        started = time.monotonic()
+        answer = post(server.port, "/v1/render", EXPONENTIAL, JSON)
+        seconds = time.monotonic() - started
+        code = answer.json().get("error", {}).get("code") if answer.status != 200 else None
+        if answer.status != 413 or code != "render_timeout":
+            fail(f"the time limit: {answer.status} {answer.body[:200]!r}")
+        if seconds > 1 + bound:
+            fail(f"the time limit of 1 s answered after {seconds:.1f} s")
+    finally:
+        server.stop()
+    server = Server(SERVER, "--threads", "2", "--max-concurrent", "1")
+    try:
+        job = submit(server, EXPONENTIAL)
+        wait_until(lambda: job_state(server, job)["state"] == "running", "the job runs")
+        started = time.monotonic()
+        ended = delete(server, job)
+        if ended["state"] != "cancelled" or time.monotonic() - started > bound:
+            fail(f"DELETE: {ended['state']} after {time.monotonic() - started:.1f} s")
+        s = socket.create_connection(("127.0.0.1", server.port))
+        s.sendall(build("POST", "/v1/render", EXPONENTIAL, JSON, close=False))
+        wait_until(lambda: metric(server, "tessera_renders_in_flight") == 1, "the render runs")
+        s.close()
+        wait_until(lambda: metric(server, "tessera_renders_in_flight") == 0,
+                   "the render stops after its client left", seconds=1 + bound)
+    finally:
+        server.stop()
+    server = Server(SERVER, "--threads", "2", "--drain-timeout-s", "1")
+    try:
+        job = submit(server, EXPONENTIAL)
+        wait_until(lambda: job_state(server, job)["state"] == "running", "the job runs")
+        started = time.monotonic()
+        server.process.send_signal(signal.SIGTERM)
+        try:
+            code = server.process.wait(30)
+        except subprocess.TimeoutExpired:
+            fail("SIGTERM: the server still runs after 30 s")
+        # The drain waits its second for the render, cancels it, then grants the answers a
+        # moment (kResultGrace): the render itself must stop at once.
+        seconds = time.monotonic() - started
+        if code != 0 or seconds > 1 + 1 + 2 * bound:
+            fail(f"SIGTERM: exit {code} after {seconds:.1f} s")
+    finally:
+        server.stop()
+
+
 if __name__ == "__main__":
     try:
         disconnect_frees_the_slot()
@@ -400,6 +466,7 @@ if __name__ == "__main__":
         slow_readers()
         bodies_in_flight_bounded()
         timeout_answers_413()
+        exponential_tree_stops()
     except Failure as e:
         print(f"FAIL: {e}", file=sys.stderr)
         sys.exit(1)
