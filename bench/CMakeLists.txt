@@ -13,7 +13,7 @@ if(TESSERA_BUILD_TESTS)
 endif()
 
 # The torture suite of the textbook methods against Tessera's (docs/charts/stability.*): it
-# shares the naive references and the measurements with tests/renderer/stability_test.cpp.
+# shares the naive references and the measurements with tests/renderer/trace/stability_test.cpp.
 add_executable(stability stability.cpp)
 target_include_directories(stability PRIVATE ${PROJECT_SOURCE_DIR}/renderer/src
                            ${PROJECT_SOURCE_DIR}/tests/renderer/naive)

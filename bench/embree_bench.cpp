@@ -35,10 +35,10 @@
 #include <thread>
 #include <vector>
 
-#include "intersect.h"
-#include "shading.h"
 #include "terrain.h"
 #include "tessera/world.h"
+#include "trace/intersect.h"
+#include "trace/shading.h"
 
 namespace {
 

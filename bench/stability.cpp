@@ -7,7 +7,7 @@
 //   stability [--quick] [--csv FILE] [--chart FILE.png]
 //
 // --quick runs each mode small and on few scales (CTest runs it, to prove it runs); the
-// measurements are those of tests/renderer/stability_test.cpp (stability_measures.h), which
+// measurements are those of tests/renderer/trace/stability_test.cpp (stability_measures.h), which
 // assert Tessera's side. The chart needs python3 with matplotlib; without it the CSV is still
 // written and the table printed; $PYTHON picks the interpreter (default python3).
 #include <algorithm>

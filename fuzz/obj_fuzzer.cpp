@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "obj_reader.h"
+#include "scene/obj_reader.h"
 #include "scene_checks.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,31 +1,37 @@
 # The tracer core: a library with no HTTP, no Asio and no JSON types in its public headers.
+# Its sources sit in one folder per stage of the data flow, core -> scene -> world -> trace ->
+# image, each including only its own or earlier stages (docs/architecture.md, "The
+# renderer's stages"; scripts/check-layering.py checks it).
 add_library(tessera_renderer STATIC
-    src/bundle_cull.cpp
-    src/bvh.cpp
-    src/bvh4.cpp
-    src/camera.cpp
-    src/error.cpp
-    src/image.cpp
-    src/image_io.cpp
-    src/intersect.cpp
-    src/json_reader.cpp
-    src/light_buffer.cpp
-    src/mesh_transform.cpp
-    src/nff_reader.cpp
-    src/obj_reader.cpp
-    src/pixel_block.cpp
-    src/png_encoder.cpp
-    src/polygon_shape.cpp
-    src/region.cpp
-    src/render.cpp
-    src/sampler.cpp
-    src/scene.cpp
-    src/scene_json.cpp
-    src/shading.cpp
-    src/tiles.cpp
-    src/validate.cpp
-    src/work_estimate.cpp
-    src/world.cpp
+    src/core/polygon.cpp
+    src/scene/error.cpp
+    src/scene/json_reader.cpp
+    src/scene/mesh_transform.cpp
+    src/scene/nff.cpp
+    src/scene/obj_reader.cpp
+    src/scene/scene.cpp
+    src/scene/scene_defaults.cpp
+    src/scene/scene_json.cpp
+    src/scene/validate.cpp
+    src/world/bundle_cull.cpp
+    src/world/bvh.cpp
+    src/world/bvh4.cpp
+    src/world/camera.cpp
+    src/world/light_buffer.cpp
+    src/world/world.cpp
+    src/trace/intersect.cpp
+    src/trace/pixel_block.cpp
+    src/trace/region.cpp
+    src/trace/render.cpp
+    src/trace/render_stats.cpp
+    src/trace/sampler.cpp
+    src/trace/shading.cpp
+    src/trace/tile_pool.cpp
+    src/trace/tiles.cpp
+    src/trace/work_estimate.cpp
+    src/image/image.cpp
+    src/image/image_io.cpp
+    src/image/png_encoder.cpp
 )
 add_library(tessera::renderer ALIAS tessera_renderer)
 target_include_directories(tessera_renderer

@@ -10,6 +10,7 @@ packages=(
     python3-matplotlib    # the charts of bench/accuracy.py (its CTest runs without them)
     chromium              # the browser of the web page's tests (tests/e2e), driven headless
     nginx-light python3-yaml  # the balancer of tests/distributed, and its files' test
+    clang-format          # the format check of the sources (tests/format_check.sh)
 )
 # The web page's tests run under Node with npm (playwright-core from the npm registry, no
 # browser download): Debian's nodejs and npm, only where no node is installed at all (a newer

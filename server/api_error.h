@@ -23,8 +23,8 @@ struct ApiError {
     std::string path;     // JSON Pointer into the scene, when a place in it is at fault
     int line = 0;         // 1-based, for malformed JSON or NFF; 0: none
     int column = 0;
-    int retry_after_s = 0;  // 503: the Retry-After header
-    std::string allow;      // 405: the Allow header
+    int retry_after_s = 0;      // 503: the Retry-After header
+    std::string allow;          // 405: the Allow header
     bool authenticate = false;  // 401: WWW-Authenticate: Bearer
 };
 

@@ -13,8 +13,8 @@
 #include "charts.h"
 #include "examples.h"
 #include "options.h"
-#include "tokens.h"
 #include "tessera/expected.h"
+#include "tokens.h"
 
 namespace tessera::server {
 

@@ -240,7 +240,7 @@ void Job::run(int threads, int timeout_s, Watchdog& watchdog,
         options.threads = threads;
         options.tile_size = kTileSize;
         options.cancel = &cancel_;
-        options.on_tile = [this](const Region& tile, const Image& image) {
+        options.on_tile = [this](const Region& tile, const Image& image, std::uint64_t) {
             tile_finished(tile, image);
         };
         RenderResult result = render(*world, options);

@@ -42,12 +42,12 @@ struct ServerOptions {
     int render_timeout_s = 600;
     int request_timeout_s = 60;  // a request's headers and body must arrive within this
     int drain_timeout_s = 30;
-    int max_jobs = 100;        // finished jobs kept for GET; the oldest is forgotten first
-    int job_ttl_s = 600;       // a finished job is forgotten this long after it finished
-    std::string examples_dir;  // empty: the default places (examples.h)
-    std::string charts_dir;    // empty: the default places (charts.h)
-    std::string token_file;    // empty: no tokens, every request may render (tokens.h)
-    bool metrics_public = false;             // /metrics without a token even with --token-file
+    int max_jobs = 100;           // finished jobs kept for GET; the oldest is forgotten first
+    int job_ttl_s = 600;          // a finished job is forgotten this long after it finished
+    std::string examples_dir;     // empty: the default places (examples.h)
+    std::string charts_dir;       // empty: the default places (charts.h)
+    std::string token_file;       // empty: no tokens, every request may render (tokens.h)
+    bool metrics_public = false;  // /metrics without a token even with --token-file
     std::vector<std::string> allowed_hosts;  // Host names answered on a loopback bind, besides
                                              // the loopback's own (origin_check.h)
 };

@@ -66,7 +66,7 @@ std::optional<ApiError> check_region(const RenderQuery& query, const ImageSpec& 
 struct RenderRequest {
     Scene scene;
     RenderQuery query;
-    Region region;  // the pixels to render: the query's region or the whole image
+    Region region;      // the pixels to render: the query's region or the whole image
     std::string owner;  // the digest of the token that asked (tokens.h); "" without tokens
 };
 

@@ -10,41 +10,45 @@ endif()
 
 # One test binary per component; each test is its own ctest entry (gtest_discover_tests).
 add_executable(renderer_tests
-    renderer/adaptive_light_test.cpp
-    renderer/bundle_cull_test.cpp
-    renderer/bvh_test.cpp
-    renderer/camera_test.cpp
-    renderer/cancel_test.cpp
     renderer/cluttered_scene.cpp
-    renderer/adaptive_sampling_test.cpp
-    renderer/determinism_test.cpp
-    renderer/glass_sphere_refraction_test.cpp
-    renderer/image_io_test.cpp
-    renderer/image_test.cpp
-    renderer/intersection_test.cpp
-    renderer/large_allocator_test.cpp
-    renderer/light_buffer_test.cpp
-    renderer/nff_reader_test.cpp
-    renderer/obj_reader_test.cpp
-    renderer/png_encoder_test.cpp
-    renderer/point_light_falloff_test.cpp
-    renderer/portable_math_test.cpp
-    renderer/rect_light_convergence_test.cpp
-    renderer/sampler_test.cpp
-    renderer/scene_json_test.cpp
-    renderer/scenes_test.cpp
-    renderer/shading_test.cpp
-    renderer/silhouette_coverage_test.cpp
-    renderer/spd_test.cpp
-    renderer/stability_test.cpp
-    renderer/terminator_test.cpp
-    renderer/tiles_test.cpp
-    renderer/validate_test.cpp
-    renderer/work_estimate_test.cpp
-    renderer/world_test.cpp
-    renderer/world_threads_test.cpp
+    renderer/core/portable_math_test.cpp
+    renderer/scene/nff_test.cpp
+    renderer/scene/obj_reader_test.cpp
+    renderer/scene/scene_json_test.cpp
+    renderer/scene/valid_scene_test.cpp
+    renderer/scene/validate_test.cpp
+    renderer/world/bundle_cull_test.cpp
+    renderer/world/bvh_test.cpp
+    renderer/world/camera_test.cpp
+    renderer/world/large_allocator_test.cpp
+    renderer/world/light_buffer_test.cpp
+    renderer/world/world_test.cpp
+    renderer/world/world_threads_test.cpp
+    renderer/trace/adaptive_light_test.cpp
+    renderer/trace/adaptive_sampling_test.cpp
+    renderer/trace/cancel_test.cpp
+    renderer/trace/determinism_test.cpp
+    renderer/trace/glass_sphere_refraction_test.cpp
+    renderer/trace/intersection_test.cpp
+    renderer/trace/point_light_falloff_test.cpp
+    renderer/trace/rect_light_convergence_test.cpp
+    renderer/trace/sampler_test.cpp
+    renderer/trace/scenes_test.cpp
+    renderer/trace/shading_test.cpp
+    renderer/trace/silhouette_coverage_test.cpp
+    renderer/trace/spd_test.cpp
+    renderer/trace/stability_test.cpp
+    renderer/trace/terminator_test.cpp
+    renderer/trace/tiles_test.cpp
+    renderer/trace/work_estimate_test.cpp
+    renderer/image/image_io_test.cpp
+    renderer/image/image_test.cpp
+    renderer/image/png_encoder_test.cpp
 )
-target_include_directories(renderer_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer/src)
+# The tests sit in the renderer's stage folders (renderer/<stage>/); their shared scenes and
+# helpers at renderer/, included by name.
+target_include_directories(renderer_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer/src
+                           ${CMAKE_CURRENT_SOURCE_DIR}/renderer)
 target_link_libraries(renderer_tests PRIVATE tessera::renderer GTest::gtest_main ZLIB::ZLIB tessera_warnings tessera_fp)
 target_compile_definitions(renderer_tests PRIVATE
     TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
@@ -79,6 +83,16 @@ if(NOT TESSERA_SANITIZER STREQUAL "thread")
     # The command line, driven as a user drives it.
     add_test(NAME cli COMMAND ${CMAKE_COMMAND} -E env TESSERA=$<TARGET_FILE:tessera>
              SCENES=${PROJECT_SOURCE_DIR}/scenes bash ${CMAKE_CURRENT_SOURCE_DIR}/client/cli_test.sh)
+endif()
+
+if(NOT TESSERA_SANITIZER)
+    # Checks of the sources themselves, once (in Release): the renderer's includes run only to
+    # its own or earlier stages, in no circle (scripts/check-layering.py), and every C++ file
+    # the project owns is clang-format clean.
+    add_test(NAME layering COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-layering.py
+                                   ${PROJECT_SOURCE_DIR}/renderer)
+    add_test(NAME format_check
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${PROJECT_SOURCE_DIR})
 endif()
 
 # The server's tests (tests/server/CMakeLists.txt).

@@ -167,7 +167,8 @@ class Scheduler {
             if (!client) client = make_client(o_.servers[server]);
             {
                 std::lock_guard lock(mutex_);
-                deadlines_[worker] = {client.get(), Clock::now() + std::chrono::seconds(o_.timeout_s)};
+                deadlines_[worker] = {client.get(),
+                                      Clock::now() + std::chrono::seconds(o_.timeout_s)};
             }
             Attempt a = attempt(*client, tiles_[p.tile]);
             bool expired = false;
@@ -299,9 +300,9 @@ class Scheduler {
         httplib::Request req;
         req.method = "POST";
         req.path = std::string("/v1/render?format=") +
-                   (o_.format == ImageFormat::png ? "png" : "pfm") + "&region=" +
-                   std::to_string(r.x) + "," + std::to_string(r.y) + "," + std::to_string(r.width) +
-                   "," + std::to_string(r.height);
+                   (o_.format == ImageFormat::png ? "png" : "pfm") +
+                   "&region=" + std::to_string(r.x) + "," + std::to_string(r.y) + "," +
+                   std::to_string(r.width) + "," + std::to_string(r.height);
         req.body = std::string(text_);
         req.set_header("Content-Type", content_type_);
         // The body is kept only up to what the answer can be: a tile's file, or an error's

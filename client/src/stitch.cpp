@@ -37,7 +37,8 @@ Expected<std::vector<std::uint8_t>, std::string> stitch(std::string_view scene_t
     }
     for (const std::string& path : tiles) {
         const auto sidecar = read_file(sidecar_path(path));
-        if (!sidecar) return Unexpected{path + ": its description " + sidecar_path(path) + " is missing"};
+        if (!sidecar)
+            return Unexpected{path + ": its description " + sidecar_path(path) + " is missing"};
         auto id = parse_tile_identity(*sidecar);
         if (!id) return Unexpected{sidecar_path(path) + ": " + id.error()};
         if (id->scene_hash != hash) return Unexpected{path + ": a tile of another scene"};
@@ -55,15 +56,17 @@ Expected<std::vector<std::uint8_t>, std::string> stitch(std::string_view scene_t
                               std::to_string(count)};
         }
         if (id->format != format) {
-            return Unexpected{path + ": a " + std::string(id->format == ImageFormat::png ? "PNG" : "PFM") +
+            return Unexpected{path + ": a " +
+                              std::string(id->format == ImageFormat::png ? "PNG" : "PFM") +
                               " tile; PNG tiles stitch into PNG, PFM tiles into PFM"};
         }
-        if (id->index < 0 || id->index >= count || id->region != batch_tile(width, height, count, id->index)) {
+        if (id->index < 0 || id->index >= count ||
+            id->region != batch_tile(width, height, count, id->index)) {
             return Unexpected{path + ": not tile " + std::to_string(id->index) + " of this tiling"};
         }
         if (!by_index[id->index].empty()) {
-            return Unexpected{path + ": tile " + std::to_string(id->index) + " is given twice (also " +
-                              by_index[id->index] + ")"};
+            return Unexpected{path + ": tile " + std::to_string(id->index) +
+                              " is given twice (also " + by_index[id->index] + ")"};
         }
         by_index[id->index] = path;
         const auto bytes = read_file(path);
@@ -90,7 +93,8 @@ Expected<std::vector<std::uint8_t>, std::string> stitch(std::string_view scene_t
     }
     for (int i = 0; i < count; ++i) {
         if (by_index[i].empty()) {
-            return Unexpected{"tile " + std::to_string(i) + " of " + std::to_string(count) + " is missing"};
+            return Unexpected{"tile " + std::to_string(i) + " of " + std::to_string(count) +
+                              " is missing"};
         }
     }
     return format == ImageFormat::png ? encode_png(rgb8) : encode_pfm(floats);

@@ -31,7 +31,9 @@ const char* kScene = R"({
               {"type": "sphere", "center": [2, 0.5, 1], "radius": 0.5}]
 })";
 
-Scene scene() { return parse_scene(kScene).value(); }
+Scene scene() {
+    return parse_scene(kScene).value();
+}
 
 std::vector<std::uint8_t> local(ImageFormat format, std::optional<Region> region = {}) {
     const Scene s = scene();
@@ -42,7 +44,7 @@ std::vector<std::uint8_t> local(ImageFormat format, std::optional<Region> region
 
 // A tessera-server in this process, on a free port.
 class LocalServer {
-public:
+  public:
     LocalServer() {
         server::ServerOptions o;
         o.port = 0;
@@ -55,20 +57,21 @@ public:
     }
     const std::string& url() const { return url_; }
 
-private:
+  private:
     std::unique_ptr<server::HttpApi> api_;
     std::string url_;
 };
 
 // A server that answers 503 to its first `failures` requests, then proxies to `good`.
 class FlakyServer {
-public:
+  public:
     FlakyServer(std::string good, int failures) : good_(std::move(good)), left_(failures) {
         server_.Post("/v1/render", [this](const httplib::Request& req, httplib::Response& res) {
             if (left_.fetch_sub(1) > 0) {
                 res.status = 503;
                 res.set_header("Retry-After", "1");
-                res.set_content(R"({"error": {"code": "busy", "message": "busy"}})", "application/json");
+                res.set_content(R"({"error": {"code": "busy", "message": "busy"}})",
+                                "application/json");
                 return;
             }
             httplib::Client c(good_);
@@ -90,10 +93,11 @@ public:
     }
     std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
 
-private:
+  private:
     static std::string query(const httplib::Request& req) {
         std::string q;
-        for (const auto& [k, v] : req.params) q += (q.empty() ? "" : "&") + k + "=" + v;
+        for (const auto& [k, v] : req.params)
+            q += (q.empty() ? "" : "&") + k + "=" + v;
         return q;
     }
     std::string good_;
@@ -165,7 +169,8 @@ TEST(Distributed, AnInvalidSceneIsTheServersMessage) {
     const auto r = render_distributed(bad, s, o);
     ASSERT_FALSE(r.has_value());
     EXPECT_TRUE(r.error().invalid_scene);
-    EXPECT_NE(r.error().message.find("/objects/0/radius: must be greater than 0"), std::string::npos)
+    EXPECT_NE(r.error().message.find("/objects/0/radius: must be greater than 0"),
+              std::string::npos)
         << r.error().message;
 }
 

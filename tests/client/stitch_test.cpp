@@ -38,7 +38,8 @@ TEST(BatchTile, BandsCoverTheImageOnce) {
 }
 
 TEST(BatchTile, DescriptionsRoundTrip) {
-    const TileIdentity id{scene_hash(kScene), 5, 3, 50, 37, batch_tile(50, 37, 5, 3), ImageFormat::pfm};
+    const TileIdentity id{scene_hash(kScene), 5, 3, 50, 37, batch_tile(50, 37, 5, 3),
+                          ImageFormat::pfm};
     const auto back = parse_tile_identity(to_json(id));
     ASSERT_TRUE(back.has_value()) << back.error();
     EXPECT_EQ(*back, id);
@@ -48,7 +49,7 @@ TEST(BatchTile, DescriptionsRoundTrip) {
 }
 
 class Stitch : public ::testing::TestWithParam<ImageFormat> {
-protected:
+  protected:
     void SetUp() override {
         dir_ = std::filesystem::temp_directory_path() /
                ("tessera-stitch-" + std::to_string(::getpid()) + "-" +
@@ -64,10 +65,12 @@ protected:
         RenderOptions o;
         o.region = r;
         const auto bytes = encode(render(World(s), o).image, GetParam(), s.render.transfer);
-        const std::string path = (dir_ / ("t" + std::to_string(index) + "of" + std::to_string(tiles))).string();
-        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-        std::ofstream(sidecar_path(path)) << to_json({scene_hash(text), tiles, index, s.image.width,
-                                                      s.image.height, r, GetParam()});
+        const std::string path =
+            (dir_ / ("t" + std::to_string(index) + "of" + std::to_string(tiles))).string();
+        std::ofstream(path, std::ios::binary)
+            .write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+        std::ofstream(sidecar_path(path)) << to_json(
+            {scene_hash(text), tiles, index, s.image.width, s.image.height, r, GetParam()});
         return path;
     }
 
@@ -78,7 +81,8 @@ TEST_P(Stitch, TilesGiveTheWholeRendersBytes) {
     const Scene s = parse_scene(kScene).value();
     const auto whole = encode(render(World(s)).image, GetParam(), s.render.transfer);
     std::vector<std::string> tiles;
-    for (int i = 4; i >= 0; --i) tiles.push_back(write_tile(kScene, 5, i));  // any order
+    for (int i = 4; i >= 0; --i)
+        tiles.push_back(write_tile(kScene, 5, i));  // any order
     const auto stitched = stitch(kScene, s, tiles, GetParam());
     ASSERT_TRUE(stitched.has_value()) << stitched.error();
     EXPECT_EQ(*stitched, whole);
@@ -86,7 +90,8 @@ TEST_P(Stitch, TilesGiveTheWholeRendersBytes) {
 
 TEST_P(Stitch, RefusesMissingDuplicatedAndForeignTiles) {
     const Scene s = parse_scene(kScene).value();
-    const auto t0 = write_tile(kScene, 3, 0), t1 = write_tile(kScene, 3, 1), t2 = write_tile(kScene, 3, 2);
+    const auto t0 = write_tile(kScene, 3, 0), t1 = write_tile(kScene, 3, 1),
+               t2 = write_tile(kScene, 3, 2);
     auto refused = [&](const std::vector<std::string>& tiles, const std::string& why) {
         const auto r = stitch(kScene, s, tiles, GetParam());
         ASSERT_FALSE(r.has_value());
@@ -94,7 +99,8 @@ TEST_P(Stitch, RefusesMissingDuplicatedAndForeignTiles) {
     };
     refused({t0, t1}, "tile 2 of 3 is missing");
     refused({t0, t1, t1, t2}, "is given twice");
-    const std::string other = std::string(kScene).replace(std::string(kScene).find("1.2"), 3, "1.3");
+    const std::string other =
+        std::string(kScene).replace(std::string(kScene).find("1.2"), 3, "1.3");
     EXPECT_TRUE(stitch(kScene, s, {t0, t1, t2}, GetParam()).has_value());
     const auto foreign = stitch(other, parse_scene(other).value(), {t0, t1, t2}, GetParam());
     ASSERT_FALSE(foreign.has_value());
@@ -107,7 +113,8 @@ TEST_P(Stitch, RefusesMissingDuplicatedAndForeignTiles) {
     refused({t0, t1}, "");  // wrong format or missing: refused either way
     const auto wrong_format = stitch(kScene, s, {t0}, wrong);
     ASSERT_FALSE(wrong_format.has_value());
-    EXPECT_NE(wrong_format.error().find("tiles stitch into"), std::string::npos) << wrong_format.error();
+    EXPECT_NE(wrong_format.error().find("tiles stitch into"), std::string::npos)
+        << wrong_format.error();
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, Stitch, ::testing::Values(ImageFormat::png, ImageFormat::pfm),

@@ -8,6 +8,7 @@
 #include "tessera/error.h"
 #include "tessera/expected.h"
 #include "tessera/scene.h"
+#include "tessera/validate.h"
 
 namespace tessera {
 
@@ -18,12 +19,16 @@ bool looks_like_nff(std::string_view text);
 // Parses and validates an NFF scene, as parse_scene() does a JSON one. Every error names the
 // NFF line and entity ("line 7 (s): radius must be greater than 0") and sets `line`; `path`
 // is empty, since there is no JSON to point into. Unreadable text is malformed_nff; a
-// readable file whose scene breaks a rule of the scene format is invalid_scene.
+// readable file whose scene breaks a rule of the scene format is invalid_scene. The
+// ValidScene is the proof that a World trusts (parse_nff hands out the plain Scene).
+Expected<ValidScene, SceneError> parse_valid_nff(std::string_view text);
 Expected<Scene, SceneError> parse_nff(std::string_view text);
 
 // The one entry point for scene text of either kind: NFF when `name` (a file name, or
 // anything else that names the text) ends in ".nff" in any case or the text looks like NFF,
 // else JSON through parse_scene().
+Expected<ValidScene, SceneError> parse_valid_scene_text(std::string_view text,
+                                                        std::string_view name);
 Expected<Scene, SceneError> parse_scene_text(std::string_view text, std::string_view name);
 
 // The scene set up for the SPD test procedure, for comparing ray counts with published ones:

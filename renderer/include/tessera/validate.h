@@ -2,8 +2,10 @@
 #pragma once
 
 #include <optional>
+#include <utility>
 
 #include "tessera/error.h"
+#include "tessera/expected.h"
 #include "tessera/scene.h"
 
 namespace tessera {
@@ -18,5 +20,23 @@ inline constexpr int kMaxLightAdaptive = 4;
 // Returns the first rule the scene breaks, as an error naming the value's JSON Pointer in the
 // scene's JSON form, or nothing when every rule holds.
 std::optional<SceneError> validate(const Scene& scene);
+
+// A scene that validate() has passed, lent out read-only so that it stays valid: a World built
+// from one does not check it again. Only validated() makes one (the parsers through it).
+class ValidScene {
+  public:
+    const Scene& scene() const { return scene_; }
+    // The scene back, to edit: a World built from the edited Scene validates it again.
+    Scene release() && { return std::move(scene_); }
+
+  private:
+    explicit ValidScene(Scene&& scene) : scene_(std::move(scene)) {}
+    friend Expected<ValidScene, SceneError> validated(Scene&& scene);
+    Scene scene_;
+};
+
+// validate(), keeping the proof: the scene moves into the ValidScene, or, when it breaks a
+// rule, stays where it was (for a caller that restates the error, as the NFF reader does).
+Expected<ValidScene, SceneError> validated(Scene&& scene);
 
 }  // namespace tessera

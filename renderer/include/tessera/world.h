@@ -6,11 +6,12 @@
 #include <memory>
 
 #include "tessera/scene.h"
+#include "tessera/validate.h"
 
 namespace tessera {
 
 namespace detail {
-struct WorldData;  // the renderer's own view (renderer/src/world_data.h)
+struct WorldData;  // the renderer's own view (renderer/src/world/world_data.h)
 }
 
 struct WorldInfo {
@@ -26,8 +27,11 @@ class World {
   public:
     // Builds the world on at most `threads` threads, the calling one included (0: the BVH
     // build's default, twice the hardware threads); the world is the same whatever the count.
-    // Throws SceneException if the scene breaks a rule of validate().
+    // Throws SceneException if the scene breaks a rule of validate(): the World is the gate
+    // for a Scene from anywhere, a parser's or one built in code.
     explicit World(const Scene& scene, int threads = 0);
+    // The same for a scene already validated (the parsers' ValidScene): not checked again.
+    explicit World(const ValidScene& scene, int threads = 0);
     ~World();
     World(World&&) noexcept;
     World& operator=(World&&) noexcept;
@@ -38,6 +42,8 @@ class World {
     const detail::WorldData& data() const { return *data_; }
 
   private:
+    void build(const Scene& scene, int threads);  // of a valid scene
+
     std::unique_ptr<const detail::WorldData> data_;
 };
 

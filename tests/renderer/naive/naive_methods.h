@@ -7,8 +7,8 @@
 
 #include <cmath>
 
-#include "surface.h"
 #include "tessera/vec3.h"
+#include "trace/surface.h"
 
 namespace tessera::naive {
 

@@ -15,15 +15,15 @@
 #include <stdexcept>
 #include <vector>
 
-#include "intersect.h"
+#include "core/portable_math.h"
 #include "naive_methods.h"
-#include "pattern.h"
-#include "portable_math.h"
-#include "surface.h"
-#include "terminator.h"
 #include "tessera/image.h"
 #include "tessera/world.h"
-#include "world_data.h"
+#include "trace/intersect.h"
+#include "trace/pattern.h"
+#include "trace/surface.h"
+#include "trace/terminator.h"
+#include "world/world_data.h"
 
 namespace tessera::testing {
 

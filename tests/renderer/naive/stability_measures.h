@@ -1,6 +1,6 @@
 // The measurements of the torture suite, one function per failure mode, each measuring the
 // textbook method (naive_methods.h) and Tessera's on the very same rays or scenes. The tests
-// (tests/renderer/stability_test.cpp) run them small and assert Tessera's side;
+// (tests/renderer/trace/stability_test.cpp) run them small and assert Tessera's side;
 // bench/stability runs them large and prints the table. Neither side is tuned: the naive
 // methods are in their most favourable form, and Tessera's side goes through the renderer's
 // own queries (closest_hit, surface_at, transmittance) or render() itself.
@@ -21,19 +21,19 @@
 #include <vector>
 
 #include "icosphere.h"
-#include "intersect.h"
-#include "mesh_transform.h"
 #include "naive_methods.h"
 #include "offset_tracer.h"
+#include "scene/mesh_transform.h"
 #include "scene_transform.h"
-#include "terminator.h"
 #include "tessera/error.h"
 #include "tessera/image.h"
 #include "tessera/render.h"
 #include "tessera/validate.h"
 #include "tessera/world.h"
-#include "triangle4.h"
-#include "world_data.h"
+#include "trace/intersect.h"
+#include "trace/terminator.h"
+#include "world/triangle4.h"
+#include "world/world_data.h"
 
 namespace tessera::testing {
 

@@ -23,7 +23,7 @@ std::uint64_t scene_hash(std::string_view scene_text);
 // What a tile file was rendered from, kept in the sidecar file TILE.json beside it.
 struct TileIdentity {
     std::uint64_t scene_hash = 0;
-    int tiles = 0, index = 0;  // tile `index` of `tiles`
+    int tiles = 0, index = 0;   // tile `index` of `tiles`
     int width = 0, height = 0;  // the whole image
     Region region;              // the tile's pixels in it
     ImageFormat format = ImageFormat::png;
@@ -36,6 +36,8 @@ std::string to_json(const TileIdentity& identity);
 Expected<TileIdentity, std::string> parse_tile_identity(std::string_view json);
 
 // The sidecar's path for a tile file.
-inline std::string sidecar_path(const std::string& tile_path) { return tile_path + ".json"; }
+inline std::string sidecar_path(const std::string& tile_path) {
+    return tile_path + ".json";
+}
 
 }  // namespace tessera::client

@@ -28,8 +28,8 @@ struct DistributedProgress {
 struct DistributedOptions {
     std::vector<std::string> servers;  // base URLs, http://host:port
     int tile_size = 64;
-    int parallel = 0;     // requests in flight in all; 0: two per server
-    int retries = 3;      // further attempts for a failed tile, on another server where possible
+    int parallel = 0;  // requests in flight in all; 0: two per server
+    int retries = 3;   // further attempts for a failed tile, on another server where possible
     // The whole of one tile's request (connecting, sending, the server's render, the answer),
     // however slowly the bytes come: past it the request is dropped and the tile retried.
     int timeout_s = 600;
