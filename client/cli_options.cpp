@@ -18,7 +18,7 @@ constexpr std::string_view kProgramHelp =
     "\n"
     "Usage:\n"
     "  tessera render SCENE -o OUT [--format png|pfm] [--region x,y,w,h]\n"
-    "                 [--threads N] [--tile N] [--stats] [--spd]\n"
+    "                 [--threads N] [--tile N] [--stats] [--quiet] [--spd]\n"
     "  tessera render SCENE -o OUT --server URL [--server URL ...]\n"
     "                 [--tile 64] [--parallel N] [--retries 3] [--timeout 600]\n"
     "                 [--token T]\n"
@@ -67,6 +67,7 @@ constexpr std::string_view kRenderHelp =
     "  --threads N          worker threads (default 0: one per hardware thread)\n"
     "  --tile N             side of the square tiles in pixels (default 32)\n"
     "  --stats              print one JSON object of render statistics to stderr at the end\n"
+    "  --quiet              no progress bar (drawn on stderr only when it is a terminal)\n"
     "  --spd                the SPD test procedure, for comparing ray counts: the image one\n"
     "                       pixel larger each way (rays through the pixel corners), depth 5,\n"
     "                       no weight cut-off, one sample\n"
@@ -204,7 +205,7 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
     std::optional<ImageFormat> format;
     bool have_output = false, have_threads = false, have_tile = false, have_spd = false,
          have_stats = false, have_parallel = false, have_retries = false, have_timeout = false,
-         have_token = false;
+         have_token = false, have_quiet = false;
     while (in.next()) {
         if (!in.is_option()) {
             if (!r.scene.empty()) {
@@ -225,6 +226,12 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
             if (auto ok = in.no_value(); !ok) return Unexpected{ok.error()};
             if (auto e = once(have_stats)) return *e;
             r.stats = true;
+            continue;
+        }
+        if (name == "--quiet") {
+            if (auto ok = in.no_value(); !ok) return Unexpected{ok.error()};
+            if (auto e = once(have_quiet)) return *e;
+            r.quiet = true;
             continue;
         }
         if (name == "--spd") {

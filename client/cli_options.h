@@ -29,12 +29,13 @@ struct RenderArgs {
     int threads = 0;                        // 0: one per hardware thread
     int tile_size = 32;                     // 64 over servers unless --tile is given
     bool stats = false;
-    bool spd = false;  // render under the SPD test procedure (spd_procedure)
+    bool quiet = false;                // --quiet: no progress bar, even on a terminal
+    bool spd = false;                  // render under the SPD test procedure (spd_procedure)
     std::vector<std::string> servers;  // --server URL, repeatable: render over them
     int parallel = 0;                  // requests in flight in all; 0: two per server
     int retries = 3;
-    int timeout_s = 600;  // --timeout: the whole of one tile's request
-    std::string token;    // --token (main falls back to TESSERA_TOKEN); never printed
+    int timeout_s = 600;              // --timeout: the whole of one tile's request
+    std::string token;                // --token (main falls back to TESSERA_TOKEN); never printed
     std::optional<int> tiles, index;  // --tiles N --index I: tile I of N alone, for batches
 };
 

@@ -20,10 +20,10 @@
 #include "tessera/client/batch_tile.h"
 #include "tessera/client/distributed.h"
 #include "tessera/client/stitch.h"
-#include "tessera/nff.h"
 #include "tessera/image_io.h"
 #include "tessera/nff.h"
 #include "tessera/render.h"
+#include "tessera/tiles.h"
 #include "tessera/world.h"
 
 namespace tessera::client {
@@ -95,16 +95,16 @@ std::vector<std::uint8_t> render_over_servers(const RenderArgs& args, const Scen
     o.format = args.format;
     o.region = region;
     o.cancel = InterruptGuard::cancel_flag();
-    ProgressBar bar;
+    ProgressBar bar(!args.quiet);
     o.on_progress = [&bar](const DistributedProgress& p) {
         bar.update(p.tiles_done, p.tiles_total, p.rays, p.seconds);
     };
     auto result = render_distributed(in.text, in.scene, o);
+    bar.finish();
     if (!result) {
         if (InterruptGuard::signal() != 0) die_of_signal(InterruptGuard::signal());
         const DistributedError& e = result.error();
-        throw Failure{e.invalid_scene ? kExitUsage : kExitFailed,
-                      "tessera render: " + e.message};
+        throw Failure{e.invalid_scene ? kExitUsage : kExitFailed, "tessera render: " + e.message};
     }
     // Retries are reported, not hidden: the image is complete, but servers failed.
     for (const std::string& line : result->retry_log) {
@@ -126,7 +126,21 @@ std::vector<std::uint8_t> render_here(const RenderArgs& args, const SceneInput& 
     options.threads = args.threads;
     options.tile_size = args.tile_size;
     options.cancel = InterruptGuard::cancel_flag();
+    ProgressBar bar(!args.quiet);
+    const Region whole{0, 0, in.scene.image.width, in.scene.image.height};
+    const int total = static_cast<int>(plan_tiles(region.value_or(whole), args.tile_size).size());
+    const auto start = std::chrono::steady_clock::now();
+    int done = 0;
+    if (bar.enabled()) {
+        options.on_tile = [&](const Region&, const Image&, std::uint64_t rays) {
+            bar.update(++done, total, rays, ms_since(start) / 1000);
+        };
+    }
     const RenderResult result = render(world, options);
+    if (InterruptGuard::signal() == 0) {
+        bar.update(total, total, result.stats.rays(), result.stats.ms / 1000);
+    }
+    bar.finish();
     if (InterruptGuard::signal() != 0) return {};
     const auto encode_start = std::chrono::steady_clock::now();
     std::vector<std::uint8_t> bytes =
@@ -139,7 +153,8 @@ int run_render(const RenderArgs& args) {
     SceneInput in = load_scene(args.scene);
     if (args.spd) {
         if (!args.servers.empty()) {
-            throw Failure{kExitUsage, "tessera render: --spd renders on this machine (no --server)"};
+            throw Failure{kExitUsage,
+                          "tessera render: --spd renders on this machine (no --server)"};
         }
         // Before the region check: the procedure makes the image a pixel larger each way.
         in.scene = spd_procedure(std::move(in.scene));
@@ -172,8 +187,8 @@ int run_render(const RenderArgs& args) {
                                                            : render_over_servers(args, in, region);
     commit_unless_interrupted(output, bytes);
     if (sidecar) {
-        const TileIdentity id{scene_hash(in.text), *args.tiles, *args.index, width, height,
-                              *region, args.format};
+        const TileIdentity id{scene_hash(in.text), *args.tiles, *args.index, width, height, *region,
+                              args.format};
         const std::string json = to_json(id);
         commit_unless_interrupted(*sidecar, std::vector<std::uint8_t>(json.begin(), json.end()));
     }
@@ -207,7 +222,8 @@ int run(const Command& command) {
     }
     if (const auto* render_args = std::get_if<RenderArgs>(&command))
         return run_render(*render_args);
-    if (const auto* stitch_args = std::get_if<StitchArgs>(&command)) return run_stitch(*stitch_args);
+    if (const auto* stitch_args = std::get_if<StitchArgs>(&command))
+        return run_stitch(*stitch_args);
     return run_validate(std::get<ValidateArgs>(command));
 }
 

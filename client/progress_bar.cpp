@@ -7,10 +7,16 @@
 
 namespace tessera::client {
 
-ProgressBar::ProgressBar() : enabled_(::isatty(STDERR_FILENO) == 1) {}
+ProgressBar::ProgressBar(bool wanted) : enabled_(wanted && ::isatty(STDERR_FILENO) == 1) {}
 
 ProgressBar::~ProgressBar() {
+    finish();
+}
+
+void ProgressBar::finish() {
     if (drawn_) std::fputc('\n', stderr);
+    drawn_ = false;
+    enabled_ = false;
 }
 
 void ProgressBar::update(int done, int total, std::uint64_t rays, double seconds) {

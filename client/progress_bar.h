@@ -1,5 +1,5 @@
 // A one-line progress bar on stderr (tiles done, rays per second, time left), drawn only when
-// stderr is a terminal and at most ten times a second.
+// stderr is a terminal (and not turned off: --quiet) and at most ten times a second.
 #pragma once
 
 #include <chrono>
@@ -9,9 +9,15 @@ namespace tessera::client {
 
 class ProgressBar {
   public:
-    ProgressBar();  // enabled when stderr is a terminal
-    ~ProgressBar();  // ends the line if anything was drawn
+    explicit ProgressBar(bool wanted = true);  // enabled when wanted and stderr is a terminal
+    ~ProgressBar();                            // finish()
 
+    // Ends the line if anything was drawn, so that what follows on stderr has its own; draws
+    // nothing more.
+    void finish();
+
+    bool enabled() const { return enabled_; }
+    // `rays` traced in `seconds` by the `done` tiles of `total`.
     void update(int done, int total, std::uint64_t rays, double seconds);
 
   private:

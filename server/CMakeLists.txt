@@ -23,6 +23,7 @@ add_library(tessera_server STATIC
     bounded_server.cpp
     charts.cpp
     connection_probe.cpp
+    data_dir.cpp
     events.cpp
     examples.cpp
     http_api.cpp

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <vector>
 
+#include "data_dir.h"
+
 #ifndef TESSERA_SOURCE_CHARTS_DIR
 #define TESSERA_SOURCE_CHARTS_DIR ""
 #endif
@@ -52,21 +54,7 @@ Expected<Charts, std::string> load_charts(const std::string& dir) {
 }
 
 std::string default_charts_dir() {
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    std::vector<fs::path> candidates;
-    if (!ec) {
-        const fs::path dir = exe.parent_path();
-        candidates = {dir / "charts", dir / ".." / "share" / "tessera" / "charts",
-                      dir / ".." / ".." / ".." / "docs" / "charts"};
-    }
-    if (std::string_view(TESSERA_SOURCE_CHARTS_DIR).size() > 0) {
-        candidates.emplace_back(TESSERA_SOURCE_CHARTS_DIR);
-    }
-    for (const fs::path& candidate : candidates) {
-        if (fs::is_directory(candidate, ec)) return fs::weakly_canonical(candidate, ec).string();
-    }
-    return {};
+    return default_data_dir("charts", fs::path("docs") / "charts", TESSERA_SOURCE_CHARTS_DIR);
 }
 
 }  // namespace tessera::server

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "data_dir.h"
 #include "tessera/scene_json.h"
 
 #ifndef TESSERA_SOURCE_SCENES_DIR
@@ -51,21 +52,7 @@ Expected<Examples, std::string> load_examples(const std::string& dir) {
 }
 
 std::string default_examples_dir() {
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    std::vector<fs::path> candidates;
-    if (!ec) {
-        const fs::path dir = exe.parent_path();
-        candidates = {dir / "scenes", dir / ".." / "share" / "tessera" / "scenes",
-                      dir / ".." / ".." / ".." / "scenes"};
-    }
-    if (std::string_view(TESSERA_SOURCE_SCENES_DIR).size() > 0) {
-        candidates.emplace_back(TESSERA_SOURCE_SCENES_DIR);
-    }
-    for (const fs::path& candidate : candidates) {
-        if (fs::is_directory(candidate, ec)) return fs::weakly_canonical(candidate, ec).string();
-    }
-    return {};
+    return default_data_dir("scenes", "scenes", TESSERA_SOURCE_SCENES_DIR);
 }
 
 }  // namespace tessera::server

@@ -22,6 +22,7 @@
 #include "parse_budget.h"
 #include "request_checks.h"
 #include "stack_trim.h"
+#include "tessera/scene_defaults.h"
 #include "tokens.h"
 #include "web_assets.h"
 
@@ -82,6 +83,7 @@ constexpr Route kHealthz{"/healthz", "GET, HEAD"};
 constexpr Route kReadyz{"/readyz", "GET, HEAD"};
 constexpr Route kMetrics{"/metrics", "GET, HEAD"};
 constexpr Route kExamples{"/v1/examples", "GET, HEAD"};
+constexpr Route kSceneDefaults{"/v1/scene-defaults", "GET, HEAD"};
 constexpr Route kSpeedAccuracy{"/v1/charts/speed-accuracy", "GET, HEAD"};
 constexpr Route kRender{"/v1/render", "POST", true};
 constexpr Route kJobs{"/v1/jobs", "POST", true};
@@ -102,8 +104,8 @@ const std::vector<Route>& web_routes() {
 
 // The route a path belongs to, whatever the method; nothing for an unknown path.
 const Route* match_route(std::string_view path) {
-    for (const Route* r :
-         {&kHealthz, &kReadyz, &kMetrics, &kExamples, &kSpeedAccuracy, &kRender, &kJobs}) {
+    for (const Route* r : {&kHealthz, &kReadyz, &kMetrics, &kExamples, &kSceneDefaults,
+                           &kSpeedAccuracy, &kRender, &kJobs}) {
         if (path == r->pattern) return r;
     }
     for (const Route& r : web_routes()) {
@@ -184,6 +186,23 @@ bool etag_matches(const Request& req, std::string_view etag) {
     return wanted == "*" || wanted.find(etag) != std::string::npos;
 }
 
+// The scene format's defaults (GET /v1/scene-defaults), made once from the library; their ETag
+// is a hash of the text, so a page revalidates them cheaply and sees a new server's at once.
+struct SceneDefaults {
+    std::string json;
+    std::string etag;
+};
+
+const SceneDefaults& scene_defaults() {
+    static const SceneDefaults defaults = [] {
+        std::string json = scene_defaults_json();
+        char etag[24];
+        std::snprintf(etag, sizeof etag, "\"%016zx\"", std::hash<std::string>{}(json));
+        return SceneDefaults{std::move(json), etag};
+    }();
+    return defaults;
+}
+
 }  // namespace
 
 struct HttpApi::Impl {
@@ -221,6 +240,7 @@ struct HttpApi::Impl {
     void readyz(Response& res) const;
     void web_file(const Request& req, Response& res, const WebAsset& asset) const;
     void speed_accuracy(Response& res) const;
+    void scene_defaults_answer(const Request& req, Response& res) const;
     void metrics_text(Response& res);
 
     Expected<RenderRequest, ApiError> read_render_request(const Request& req,
@@ -442,6 +462,8 @@ void HttpApi::Impl::add_routes() {
     http.Get("/v1/examples", [this](const Request&, Response& res) {
         res.set_content(examples.json, "application/json");
     });
+    http.Get("/v1/scene-defaults",
+             [this](const Request& req, Response& res) { scene_defaults_answer(req, res); });
     http.Get("/v1/charts/speed-accuracy",
              [this](const Request&, Response& res) { speed_accuracy(res); });
     // Bodies are read through a ContentReader: this version would otherwise read any body,
@@ -723,6 +745,17 @@ void HttpApi::Impl::speed_accuracy(Response& res) const {
     if (charts.speed_accuracy.empty()) return write_error(res, not_found(charts.missing));
     res.set_header("Cache-Control", "no-cache");
     res.set_content(charts.speed_accuracy, "application/json");
+}
+
+void HttpApi::Impl::scene_defaults_answer(const Request& req, Response& res) const {
+    const SceneDefaults& defaults = scene_defaults();
+    res.set_header("Cache-Control", "no-cache");
+    res.set_header("ETag", defaults.etag);
+    if (etag_matches(req, defaults.etag)) {
+        res.status = 304;
+        return;
+    }
+    res.set_content(defaults.json, "application/json");
 }
 
 void HttpApi::Impl::metrics_text(Response& res) {

@@ -5,7 +5,8 @@ import {apiFetch, withToken} from "./api.js";
 import {Editor} from "./editor.js";
 import {FetchEventSource, CLOSED} from "./event-stream.js";
 import {
-    editAt, formatJson, lineColumnOf, locatePointer, offsetOfLineByteColumn, parseJson, valueAt,
+    editAt, formatJson, lineColumnOf, locatePointer, offsetOfLineByteColumn, parseJson, pointerTokens,
+    setKeyOrder, valueAt,
 } from "./json-text.js";
 import {showCharts} from "./chart.js";
 
@@ -34,6 +35,30 @@ function count(n) {
 
 function bytes(n) {
     return n >= 1 << 20 ? `${(n / (1 << 20)).toFixed(1)} MiB` : `${Math.ceil(n / 1024)} kB`;
+}
+
+// ---- The format's defaults, from the server (GET /v1/scene-defaults) ----
+
+let defaults = null;  // the server's answer; null until it came, or when it could not be had
+
+// The default of the scene key at `pointer` (as "/render/samples"); undefined when unknown.
+function defaultAt(pointer) {
+    let v = defaults && defaults.scene;
+    for (const t of pointerTokens(pointer)) v = v && typeof v === "object" ? v[t] : undefined;
+    return v;
+}
+
+async function loadDefaults() {
+    try {
+        const res = await apiFetch("/v1/scene-defaults");
+        const got = res.ok ? await res.json() : null;
+        if (!got || typeof got.scene !== "object") throw new Error(`status ${res.status}`);
+        defaults = got;
+        setKeyOrder(defaults.scene);
+    } catch (e) {
+        notice(`The format's defaults could not be loaded (${e.message}); the controls show only ` +
+               "what the scene says.", "warn");
+    }
 }
 
 // ---- The editor and the scene text ----
@@ -153,13 +178,13 @@ $("format").addEventListener("click", () => {
 // ---- The speed and accuracy controls: they edit the text, and read back from it ----
 
 const knobs = [
-    {el: $("k-samples"), pointer: "/render/samples", def: 1, int: true},
-    {el: $("k-sampler"), pointer: "/render/sampler", def: "stratified"},
-    {el: $("k-depth"), pointer: "/render/max_depth", def: 5, int: true},
-    {el: $("k-width"), pointer: "/image/width", def: 640, int: true},
-    {el: $("k-height"), pointer: "/image/height", def: 480, int: true},
-    {el: $("k-threshold"), pointer: "/render/adaptive/threshold", def: 0.01},
-    {el: $("k-max-samples"), pointer: "/render/adaptive/max_samples", def: 64, int: true},
+    {el: $("k-samples"), pointer: "/render/samples", int: true},
+    {el: $("k-sampler"), pointer: "/render/sampler"},
+    {el: $("k-depth"), pointer: "/render/max_depth", int: true},
+    {el: $("k-width"), pointer: "/image/width", int: true},
+    {el: $("k-height"), pointer: "/image/height", int: true},
+    {el: $("k-threshold"), pointer: "/render/adaptive/threshold"},
+    {el: $("k-max-samples"), pointer: "/render/adaptive/max_samples", int: true},
 ];
 const adaptiveBox = $("k-adaptive");
 
@@ -171,10 +196,12 @@ function readKnobs(parsed) {
     for (const k of knobs) {
         if (document.activeElement === k.el && k.el.dataset.dirty) continue;
         const v = valueAt(parsed, k.pointer);
-        const shown = v === undefined ? k.def : v;
-        k.el.value = typeof shown === "object" ? "" : String(shown);
+        const def = defaultAt(k.pointer);
+        const shown = v === undefined ? def : v;
+        k.el.value = shown === undefined || typeof shown === "object" ? "" : String(shown);
         k.el.classList.toggle("is-default", v === undefined);
-        k.el.title = v === undefined ? `not in the scene: the default, ${k.def}` : k.pointer;
+        k.el.title = v !== undefined ? k.pointer : def === undefined
+            ? "not in the scene: the server's default" : `not in the scene: the default, ${def}`;
     }
     const adaptive = valueAt(parsed, "/render/adaptive");
     adaptiveBox.checked = adaptive !== undefined;
@@ -214,8 +241,11 @@ for (const k of knobs) {
 
 adaptiveBox.addEventListener("change", () => {
     if (adaptiveBox.checked) {
+        // The format's adaptive defaults, with room for at least the samples already asked.
         const samples = Number($("k-samples").value) || 1;
-        applyEdit("/render/adaptive", {threshold: 0.01, max_samples: Math.max(64, samples)});
+        const adaptive = {...defaultAt("/render/adaptive")};
+        if (!(adaptive.max_samples >= samples)) adaptive.max_samples = samples;
+        applyEdit("/render/adaptive", adaptive);
     } else {
         applyEdit("/render/adaptive", undefined);
     }
@@ -385,8 +415,8 @@ class RenderJob {
         this.elapsedAt = performance.now();
         this.state = "sending";
         const parsed = parseJson(text);
-        this.width = Number(valueAt(parsed, "/image/width")) || 640;
-        this.height = Number(valueAt(parsed, "/image/height")) || 480;
+        this.width = Number(valueAt(parsed, "/image/width")) || Number(defaultAt("/image/width")) || 1;
+        this.height = Number(valueAt(parsed, "/image/height")) || Number(defaultAt("/image/height")) || 1;
     }
 
     isCurrent() {
@@ -778,7 +808,8 @@ window.addEventListener("hashchange", () => selectTab(location.hash === "#speed-
 
 selectTab(location.hash === "#speed-accuracy" ? 1 : 0, {push: false});
 setState("idle", "Pick an example or write a scene, then Render (Ctrl+Enter).");
-loadExamples();
+// The controls need the defaults to show what a scene leaves out: read once both are in.
+Promise.all([loadDefaults(), loadExamples()]).then(sceneChanged);
 
 // For the browser tests and the curious: the page's pieces, read-only.
 window.tessera = {editor, get job() { return current; }};

@@ -315,15 +315,23 @@ export function formatValue(value, indent = "") {
 
 // ---- Editing ----
 
-// The keys of the scene in the order of the format (docs/scene-format.md): a key the controls
-// add goes before the first key that the format puts after it.
-const kOrder = {
-    "": ["image", "camera", "render", "ambient", "materials", "lights", "objects"],
-    "/image": ["width", "height"],
-    "/render": ["max_depth", "samples", "sampler", "adaptive", "seed", "background",
-                "min_weight", "transfer"],
-    "/render/adaptive": ["threshold", "max_samples"],
-};
+// The keys of the scene in the order of the format, by the pointer of their object: a key the
+// controls add goes before the first key that the format puts after it. Empty (a new key goes
+// last) until setKeyOrder() is given the format's defaults.
+let kOrder = {};
+
+// Takes the order from `scene`, an object whose keys are in the format's order at every level:
+// the "scene" of the server's defaults (GET /v1/scene-defaults).
+export function setKeyOrder(scene) {
+    const order = {};
+    const walk = (value, pointer) => {
+        if (!value || typeof value !== "object" || Array.isArray(value)) return;
+        order[pointer] = Object.keys(value);
+        for (const key of order[pointer]) walk(value[key], pointer + "/" + escapeToken(key));
+    };
+    walk(scene, "");
+    kOrder = order;
+}
 
 function lineStartOf(text, offset) {
     return text.lastIndexOf("\n", offset - 1) + 1;

@@ -441,4 +441,58 @@ stderr_has "--spd takes no value"
 run 0 render --help
 grep -q -- "--spd" "$T/stdout" || fail "render --help does not list --spd"
 
+# under_pty OUT ERR ARGS...: runs tessera with its stderr on a pseudo-terminal and its stdout
+# to OUT; what it wrote on the terminal goes to ERR. Fails unless it exits 0.
+under_pty() {
+    local out="$1" err="$2"
+    shift 2
+    python3 - "$out" "$err" "$TESSERA" "$@" <<'EOF' || fail "tessera $* under a pty failed: $(cat "$err")"
+import os, pty, subprocess, sys
+out, err, cmd = sys.argv[1], sys.argv[2], sys.argv[3:]
+master, slave = pty.openpty()
+with open(out, "wb") as stdout:
+    p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=stdout, stderr=slave)
+os.close(slave)
+data = b""
+while True:
+    try:
+        chunk = os.read(master, 65536)
+    except OSError:  # EIO: the program closed its end
+        break
+    if not chunk:
+        break
+    data += chunk
+open(err, "wb").write(data)
+sys.exit(p.wait())
+EOF
+}
+
+check "a render here draws no progress bar when stderr is not a terminal"
+WHITTED="$SCENES/whitted.json"
+run 0 render "$WHITTED" -o "$T/nobar.png" --threads 2
+[[ ! -s "$T/stderr" ]] || fail "stderr is not empty: $(head -c 300 "$T/stderr")"
+
+check "on a terminal, a render here draws the bar (tiles, rays/s, time left) on stderr, same image"
+under_pty "$T/pty-stdout" "$T/pty-stderr" render "$WHITTED" -o "$T/bar.png" --threads 2
+grep -qaE '\[=+\] 300/300 tiles, [0-9.]+ Mrays/s, [0-9]+ s left' "$T/pty-stderr" ||
+    fail "no final bar on the terminal: $(tr '\r' '\n' <"$T/pty-stderr" | tail -c 300)"
+tr '\r' '\n' <"$T/pty-stderr" | grep -qaE '\] ([0-9]|[0-9][0-9]|[12][0-9][0-9])/300 tiles, [0-9.]+ Mrays/s' ||
+    fail "no bar while tracing: $(tr '\r' '\n' <"$T/pty-stderr" | tail -c 300)"
+[[ ! -s "$T/pty-stdout" ]] || fail "the bar went to stdout"
+cmp -s "$T/bar.png" "$T/nobar.png" || fail "the image with the bar differs from the one without"
+
+check "the bar ends its line before --stats, and -o - keeps stdout the image's"
+under_pty "$T/pty-stdout" "$T/pty-stderr" render "$WHITTED" -o - --threads 2 --stats
+cmp -s "$T/pty-stdout" "$T/nobar.png" || fail "-o - under a pty: stdout is not the image"
+tr '\r' '\n' <"$T/pty-stderr" | grep -qE '^\{"ms":' || fail "--stats is not on a line of its own"
+
+check "--quiet: no bar, even on a terminal; given twice is refused"
+under_pty "$T/pty-stdout" "$T/pty-stderr" render "$WHITTED" -o "$T/quiet.png" --threads 2 --quiet
+[[ ! -s "$T/pty-stderr" ]] || fail "--quiet drew: $(head -c 300 "$T/pty-stderr")"
+cmp -s "$T/quiet.png" "$T/nobar.png" || fail "the image with --quiet differs"
+run 2 render "$MINIMAL" -o "$T/x.png" --quiet --quiet
+stderr_has "--quiet given twice"
+run 0 render --help
+grep -q -- "--quiet" "$T/stdout" || fail "render --help does not list --quiet"
+
 echo "PASS: all cli checks"

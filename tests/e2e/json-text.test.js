@@ -8,7 +8,7 @@ import {test} from "node:test";
 import {fileURLToPath} from "node:url";
 import {
     editAt, formatJson, lineColumnOf, locatePointer, offsetOfLineByteColumn, parseJson, pointerTokens,
-    valueAt,
+    setKeyOrder, valueAt,
 } from "../../server/web/json-text.js";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -89,7 +89,34 @@ test("formatting keeps every number as written and the repository's layout", () 
     assert.equal(formatJson("{"), null);
 });
 
+// The key order the page takes from GET /v1/scene-defaults ("scene"), in the shape it comes
+// in; page.test.js checks the page against the server's own answer.
+const kFormatOrder = {
+    image: {width: 0, height: 0},
+    camera: {},
+    render: {max_depth: 0, samples: 0, sampler: "", adaptive: {threshold: 0, max_samples: 0},
+             seed: 0, background: [], min_weight: 0, transfer: ""},
+    ambient: [],
+    materials: {},
+    lights: [],
+};
+
+test("a new key goes last until the format's order is known, then at its place", () => {
+    const text = '{"render": {"samples": 2, "seed": 1}, "objects": []}';
+    setKeyOrder({});
+    assert.equal(apply(text, editAt(text, "/render/max_depth", 3)),
+                 '{"render": {"samples": 2, "seed": 1, "max_depth": 3}, "objects": []}');
+    setKeyOrder(kFormatOrder);
+    assert.equal(apply(text, editAt(text, "/render/max_depth", 3)),
+                 '{"render": {"max_depth": 3, "samples": 2, "seed": 1}, "objects": []}');
+    assert.equal(apply(text, editAt(text, "/render/adaptive/max_samples", 8)),
+                 '{"render": {"samples": 2, "adaptive": {"max_samples": 8}, "seed": 1}, "objects": []}');
+    assert.equal(apply(text, editAt(text, "/image/height", 8)),
+                 '{"image": {"height": 8}, "render": {"samples": 2, "seed": 1}, "objects": []}');
+});
+
 test("an edit changes one value and leaves the rest of the text alone", () => {
+    setKeyOrder(kFormatOrder);
     const text = fs.readFileSync(path.join(scenes, "soft-shadows.json"), "utf8");
     let out = apply(text, editAt(text, "/render/samples", 16));
     assert.equal(JSON.parse(out).render.samples, 16);
@@ -114,6 +141,7 @@ test("an edit changes one value and leaves the rest of the text alone", () => {
 });
 
 test("edits of a scene written on one line stay on one line", () => {
+    setKeyOrder(kFormatOrder);
     const text = '{"objects": []}';
     assert.equal(apply(text, editAt(text, "/image/width", 320)), '{"image": {"width": 320}, "objects": []}');
     const two = apply(text, editAt(text, "/render/samples", 2));

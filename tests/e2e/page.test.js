@@ -330,6 +330,65 @@ test("the controls edit the scene text, and read back what is typed", async () =
     await shot(page, "04-controls.png");
 });
 
+test("the controls show the format's defaults as the server serves them", async () => {
+    const knobs = {"#k-samples": "/render/samples", "#k-sampler": "/render/sampler",
+                   "#k-depth": "/render/max_depth", "#k-width": "/image/width",
+                   "#k-height": "/image/height", "#k-threshold": "/render/adaptive/threshold",
+                   "#k-max-samples": "/render/adaptive/max_samples"};
+    const at = (scene, pointer) => pointer.split("/").slice(1).reduce((v, t) => v[t], scene);
+    // What the page shows for a scene that leaves every control's key out.
+    async function shown(page) {
+        await setText(page, '{"objects": []}');
+        await page.waitForFunction(() => document.querySelector("#k-depth").classList.contains("is-default"));
+        const out = {};
+        for (const sel of Object.keys(knobs)) {
+            out[sel] = {value: await page.inputValue(sel), title: await page.getAttribute(sel, "title")};
+        }
+        return out;
+    }
+    const served = await (await fetch(`${server.url}v1/scene-defaults`)).json();
+    let {page} = await openPage(server.url);
+    for (const [sel, got] of Object.entries(await shown(page))) {
+        const def = at(served.scene, knobs[sel]);
+        assert.equal(got.value, String(def), sel);
+        assert.equal(got.title, `not in the scene: the default, ${def}`, sel);
+    }
+    await page.close();
+
+    // Other defaults from the route: the page shows those, so it keeps no copy of its own.
+    const other = structuredClone(served);
+    Object.assign(other.scene.render, {samples: 7, max_depth: 9, sampler: "sobol",
+                                       adaptive: {threshold: 0.5, max_samples: 99}});
+    Object.assign(other.scene.image, {width: 123, height: 45});
+    await browser.route("**/v1/scene-defaults", (route) =>
+        route.fulfill({status: 200, contentType: "application/json", body: JSON.stringify(other)}));
+    try {
+        ({page} = await openPage(server.url));
+        const got = await shown(page);
+        for (const sel of Object.keys(knobs)) {
+            const def = at(other.scene, knobs[sel]);
+            assert.equal(got[sel].value, String(def), sel);
+            assert.match(got[sel].title, new RegExp(`the default, ${def}$`), sel);
+        }
+        // Turning adaptive on writes the served adaptive defaults.
+        await page.check("#k-adaptive");
+        assert.deepEqual(JSON.parse(await textOf(page)).render.adaptive, {threshold: 0.5, max_samples: 99});
+        await page.close();
+
+        // No defaults: the controls say so instead of guessing.
+        await browser.unroute("**/v1/scene-defaults");
+        await browser.route("**/v1/scene-defaults", (route) => route.fulfill({status: 500, body: "no"}));
+        ({page} = await openPage(server.url));
+        await page.waitForFunction(() => /defaults could not be loaded/.test(document.querySelector("#notice").textContent));
+        const none = await shown(page);
+        assert.equal(none["#k-samples"].value, "");
+        assert.equal(none["#k-samples"].title, "not in the scene: the server's default");
+        await page.close();
+    } finally {
+        await browser.unroute("**/v1/scene-defaults");
+    }
+});
+
 test("Cancel stops a long job", async () => {
     const page = renderPage;
     await setText(page, longScene());

@@ -3,6 +3,7 @@
 add_executable(server_tests
     access_log_test.cpp
     connection_probe_test.cpp
+    data_dir_test.cpp
     http_api_test.cpp
     jobs_test.cpp
     metrics_test.cpp
@@ -10,6 +11,7 @@ add_executable(server_tests
     parse_budget_test.cpp
     render_pool_test.cpp
     request_checks_test.cpp
+    scene_defaults_test.cpp
     test_server.cpp)
 target_link_libraries(server_tests PRIVATE tessera::server GTest::gtest_main tessera_warnings)
 target_compile_definitions(server_tests PRIVATE TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
@@ -62,7 +64,7 @@ add_test(NAME server_gate
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/gate_test.py $<TARGET_FILE:tessera-server>
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(server_gate PROPERTIES TIMEOUT ${server_process_timeout}
-                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
+                     ENVIRONMENT "TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN};TESSERA_SANITIZER=${TESSERA_SANITIZER}")
 
 # Bearer tokens against the real program: none, wrong, right, another token's job, a SIGHUP
 # reload with a render in flight, and no token in the logs.

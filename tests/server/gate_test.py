@@ -83,8 +83,12 @@ def ranges():
         grown = server.rss_mb() - before
         print(f"  20 refusals: {length} bytes each, RSS {before:.1f} -> {server.rss_mb():.1f} MB,"
               f" peak {server.peak_rss_mb():.1f} MB")
-        # One such answer was ~160 MB before the fix.
-        if grown > 32:
+        # One such answer was ~160 MB before the fix. Under a sanitizer freed memory waits in
+        # its quarantine and stack frames are larger, so RSS says nothing there; the answers'
+        # sizes above still do.
+        if os.environ.get("TESSERA_SANITIZER"):
+            print(f"  (RSS not bounded under {os.environ['TESSERA_SANITIZER']} sanitizers)")
+        elif grown > 32:
             fail(f"RSS grew {grown:.1f} MB over 20 refused requests")
         check("a single range is still served")
         part, _ = ask(server, "GET", CHART, ["Range: bytes=0-99"])
