@@ -383,18 +383,23 @@ def bodies_in_flight_bounded():
         server.stop()
 
 
+def expect_render_timeout(server, body, within_s):
+    """POST /v1/render of `body` answers 413 render_timeout, within `within_s` seconds."""
+    started = time.monotonic()
+    answer = post(server.port, "/v1/render", body, JSON)
+    seconds = time.monotonic() - started
+    code = answer.json().get("error", {}).get("code") if answer.status != 200 else None
+    if answer.status != 413 or code != "render_timeout":
+        fail(f"a render over its time limit: {answer.status} {answer.body[:200]!r}")
+    if seconds > within_s:
+        fail(f"the 413 came after {seconds:.1f} s")
+
+
 def timeout_answers_413():
     check("a render stopped by its time limit answers 413 render_timeout; DELETE ends a job")
     server = Server(SERVER, "--threads", "1", "--render-timeout-s", "1")
     try:
-        started = time.monotonic()
-        answer = post(server.port, "/v1/render", LONG, JSON)
-        seconds = time.monotonic() - started
-        code = answer.json().get("error", {}).get("code") if answer.status != 200 else None
-        if answer.status != 413 or code != "render_timeout":
-            fail(f"a render over its time limit: {answer.status} {answer.body[:200]!r}")
-        if seconds > 5 * SLOWDOWN:
-            fail(f"the 413 came after {seconds:.1f} s")
+        expect_render_timeout(server, LONG, 5 * SLOWDOWN)
         job = submit(server, LONG)
         wait_until(lambda: job_state(server, job)["state"] == "running", "the job runs")
         started = time.monotonic()
@@ -412,14 +417,7 @@ def exponential_tree_stops():
     server = Server(SERVER, "--threads", "1", "--max-concurrent", "1", "--render-timeout-s", "1",
                     "--drain-timeout-s", "1")
     try:
-        started = time.monotonic()
-        answer = post(server.port, "/v1/render", EXPONENTIAL, JSON)
-        seconds = time.monotonic() - started
-        code = answer.json().get("error", {}).get("code") if answer.status != 200 else None
-        if answer.status != 413 or code != "render_timeout":
-            fail(f"the time limit: {answer.status} {answer.body[:200]!r}")
-        if seconds > 1 + bound:
-            fail(f"the time limit of 1 s answered after {seconds:.1f} s")
+        expect_render_timeout(server, EXPONENTIAL, 1 + bound)
     finally:
         server.stop()
     server = Server(SERVER, "--threads", "2", "--max-concurrent", "1")
