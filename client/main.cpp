@@ -99,7 +99,7 @@ std::vector<std::uint8_t> render_over_servers(const RenderArgs& args, const Scen
     o.on_progress = [&bar](const DistributedProgress& p) {
         bar.update(p.tiles_done, p.tiles_total, p.rays, p.seconds);
     };
-    auto result = render_distributed(in.text, in.scene, o);
+    auto result = render_distributed(in.text, in.scene.scene(), o);
     bar.finish();
     if (!result) {
         if (InterruptGuard::signal() != 0) die_of_signal(InterruptGuard::signal());
@@ -111,7 +111,8 @@ std::vector<std::uint8_t> render_over_servers(const RenderArgs& args, const Scen
         std::fprintf(stderr, "tessera render: %s\n", line.c_str());
     }
     if (args.stats) {
-        const Region r = region.value_or(Region{0, 0, in.scene.image.width, in.scene.image.height});
+        const Region r = region.value_or(
+            Region{0, 0, in.scene.scene().image.width, in.scene.scene().image.height});
         print_distributed_stats(*result, r.width, r.height);
     }
     return std::move(result->image);
@@ -127,7 +128,7 @@ std::vector<std::uint8_t> render_here(const RenderArgs& args, const SceneInput& 
     options.tile_size = args.tile_size;
     options.cancel = InterruptGuard::cancel_flag();
     ProgressBar bar(!args.quiet);
-    const Region whole{0, 0, in.scene.image.width, in.scene.image.height};
+    const Region whole{0, 0, in.scene.scene().image.width, in.scene.scene().image.height};
     const int total = static_cast<int>(plan_tiles(region.value_or(whole), args.tile_size).size());
     const auto start = std::chrono::steady_clock::now();
     int done = 0;
@@ -144,7 +145,7 @@ std::vector<std::uint8_t> render_here(const RenderArgs& args, const SceneInput& 
     if (InterruptGuard::signal() != 0) return {};
     const auto encode_start = std::chrono::steady_clock::now();
     std::vector<std::uint8_t> bytes =
-        encode(result.image, args.format, in.scene.render.transfer, args.threads);
+        encode(result.image, args.format, in.scene.scene().render.transfer, args.threads);
     if (args.stats) print_stats(result.stats, world.info(), ms_since(encode_start), result.image);
     return bytes;
 }
@@ -157,9 +158,11 @@ int run_render(const RenderArgs& args) {
                           "tessera render: --spd renders on this machine (no --server)"};
         }
         // Before the region check: the procedure makes the image a pixel larger each way.
-        in.scene = spd_procedure(std::move(in.scene));
+        auto spd = validated(spd_procedure(std::move(in.scene).release()));
+        if (!spd) throw Failure{kExitUsage, describe(display_name(args.scene), spd.error())};
+        in.scene = std::move(spd).value();
     }
-    const int width = in.scene.image.width, height = in.scene.image.height;
+    const int width = in.scene.scene().image.width, height = in.scene.scene().image.height;
     if (auto outside = check_region_fits(args, width, height)) {
         throw Failure{kExitUsage, "tessera render: " + *outside};
     }
@@ -202,14 +205,15 @@ int run_stitch(const StitchArgs& args) {
     }
     const InterruptGuard guard;
     OutputFile output(args.output);
-    auto bytes = stitch(in.text, in.scene, args.tiles, args.format);
+    auto bytes = stitch(in.text, in.scene.scene(), args.tiles, args.format);
     if (!bytes) throw Failure{kExitUsage, "tessera stitch: " + bytes.error()};
     commit_unless_interrupted(output, *bytes);
     return 0;
 }
 
 int run_validate(const ValidateArgs& args) {
-    const Scene scene = load_scene(args.scene).scene;
+    const SceneInput in = load_scene(args.scene);
+    const Scene& scene = in.scene.scene();
     std::printf("%s: ok (%dx%d, %zu objects, %zu lights)\n", display_name(args.scene).c_str(),
                 scene.image.width, scene.image.height, scene.objects.size(), scene.lights.size());
     return 0;

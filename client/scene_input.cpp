@@ -73,13 +73,13 @@ std::string describe(const std::string& name, const SceneError& e) {
 SceneInput load_scene(const std::string& path) {
     std::string text = read_scene_text(path);
     // JSON or NFF, by the file's extension or else by its first word.
-    auto parsed = parse_scene_text(text, path);
+    auto parsed = parse_valid_scene_text(text, path);
     if (!parsed) throw Failure{kExitUsage, describe(display_name(path), parsed.error())};
     return {std::move(text), std::move(parsed).value()};
 }
 
 // World refuses only scenes that parse_scene would have refused; reported the same way.
-World build_world(const Scene& scene, const std::string& path, int threads) {
+World build_world(const ValidScene& scene, const std::string& path, int threads) {
     try {
         return World(scene, threads);
     } catch (const SceneException& e) {

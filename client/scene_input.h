@@ -7,6 +7,7 @@
 #include "failure.h"
 #include "tessera/error.h"
 #include "tessera/scene.h"
+#include "tessera/validate.h"
 #include "tessera/world.h"
 
 namespace tessera::client {
@@ -19,10 +20,11 @@ std::string display_name(const std::string& path);
 // anything wrong in an NFF file.
 std::string describe(const std::string& name, const SceneError& e);
 
-// A scene as read: its text (what servers are sent) and the scene parsed from it.
+// A scene as read: its text (what servers are sent) and the scene parsed and validated from it
+// (validated once: the World built from it trusts the proof).
 struct SceneInput {
     std::string text;
-    Scene scene;
+    ValidScene scene;
 };
 
 // Reads and parses the scene at `path` ("-": standard input): NFF when the path ends in .nff
@@ -31,6 +33,6 @@ SceneInput load_scene(const std::string& path);
 
 // Builds the world on at most `threads` threads (0: the build's default); throws Failure,
 // described as load_scene() does.
-World build_world(const Scene& scene, const std::string& path, int threads);
+World build_world(const ValidScene& scene, const std::string& path, int threads);
 
 }  // namespace tessera::client

@@ -162,12 +162,13 @@ class FuzzServer : public httplib::Server {
         }
         // What the render pool is handed: a region inside the image and within every limit.
         const tessera::Region& region = request->region;
-        const tessera::ImageSpec& image = request->scene.image;
+        const tessera::Scene& scene = request->scene.scene();
+        const tessera::ImageSpec& image = scene.image;
         FUZZ_CHECK(region.fits_inside(image.width, image.height));
         FUZZ_CHECK(region.pixel_count() <= limits_.max_pixels);
-        FUZZ_CHECK(request->scene.render.samples <= limits_.max_samples);
-        FUZZ_CHECK(request->scene.render.max_depth <= limits_.max_depth);
-        FUZZ_CHECK(tessera::triangle_count(request->scene) <= limits_.max_triangles);
+        FUZZ_CHECK(scene.render.samples <= limits_.max_samples);
+        FUZZ_CHECK(scene.render.max_depth <= limits_.max_depth);
+        FUZZ_CHECK(tessera::triangle_count(scene) <= limits_.max_triangles);
         res.status = 202;
     }
 

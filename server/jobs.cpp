@@ -53,7 +53,7 @@ Job::Job(std::string id, RenderRequest request, bool keep_progress, Metrics& met
       keep_progress_(keep_progress),
       metrics_(metrics),
       request_(std::move(request)),
-      transfer_(request_.scene.render.transfer),
+      transfer_(request_.scene.scene().render.transfer),
       tiles_total_(tile_count(request_.region)) {}
 
 JobStatus Job::status_locked() const {
@@ -161,7 +161,7 @@ void Job::end_locked(JobState state, std::optional<ApiError> error) {
     error_ = std::move(error);
     ended_ = Clock::now();
     progress_ = Image();  // the bytes hold what is left of it
-    request_.scene = Scene();
+    request_.scene = ValidScene();
     const RenderStats stats = stats_.value_or(RenderStats{});
     metrics_.count_render(state_name(state), stats.ms / 1000, stats.rays());
     changed_.notify_all();
@@ -233,7 +233,7 @@ void Job::run(int threads, int timeout_s, Watchdog& watchdog,
         {
             // The World holds what tracing needs; the scene can go (meshes can be large).
             const std::lock_guard lock(mutex_);
-            request_.scene = Scene();
+            request_.scene = ValidScene();
         }
         RenderOptions options;
         options.region = request_.region;

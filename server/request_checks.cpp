@@ -126,12 +126,13 @@ std::optional<ApiError> check_content_length(std::string_view content_length,
     return std::nullopt;
 }
 
-Expected<Scene, ApiError> parse_scene_body(std::string_view body, std::string_view content_type) {
+Expected<ValidScene, ApiError> parse_scene_body(std::string_view body,
+                                                std::string_view content_type) {
     const std::string type = media_type(content_type);
-    Expected<Scene, SceneError> parsed = type == "text/x-nff" || type == "application/x-nff"
-                                             ? parse_nff(body)
-                                         : type == "application/json" ? parse_scene(body)
-                                                                      : parse_scene_text(body, "");
+    Expected<ValidScene, SceneError> parsed =
+        type == "text/x-nff" || type == "application/x-nff" ? parse_valid_nff(body)
+        : type == "application/json"                        ? parse_valid_scene(body)
+                                                            : parse_valid_scene_text(body, "");
     if (!parsed) return Unexpected{scene_refused(parsed.error())};
     return std::move(parsed).value();
 }
@@ -207,10 +208,10 @@ Expected<RenderRequest, ApiError> check_render_request(RenderQuery query, std::s
                                                        const Limits& limits) {
     auto scene = parse_scene_body(body, content_type);
     if (!scene) return Unexpected{scene.error()};
-    if (auto refused = check_region(query, scene->image)) return Unexpected{*refused};
-    if (auto refused = check_limits(*scene, query, limits)) return Unexpected{*refused};
-    const Region region =
-        query.region.value_or(Region{0, 0, scene->image.width, scene->image.height});
+    const ImageSpec& image = scene->scene().image;
+    if (auto refused = check_region(query, image)) return Unexpected{*refused};
+    if (auto refused = check_limits(scene->scene(), query, limits)) return Unexpected{*refused};
+    const Region region = query.region.value_or(Region{0, 0, image.width, image.height});
     return RenderRequest{std::move(scene).value(), std::move(query), region, {}};
 }
 

@@ -16,6 +16,7 @@
 #include "tessera/image_io.h"
 #include "tessera/region.h"
 #include "tessera/scene.h"
+#include "tessera/validate.h"
 
 namespace tessera::server {
 
@@ -52,7 +53,9 @@ std::optional<ApiError> check_content_length(std::string_view content_length,
 
 // The scene in the body: NFF for Content-Type text/x-nff (or application/x-nff), JSON for
 // application/json, and otherwise whichever the text looks like (docs/http-api.md).
-Expected<Scene, ApiError> parse_scene_body(std::string_view body, std::string_view content_type);
+// The scene is validated once, here: the World built from it trusts the proof.
+Expected<ValidScene, ApiError> parse_scene_body(std::string_view body,
+                                                std::string_view content_type);
 
 // The limits, in the order a reader meets them in the scene: pixels (the region's, else the
 // image's), samples, depth, triangles; then the worst-case rays of it all (--max-rays).
@@ -64,7 +67,7 @@ std::optional<ApiError> check_region(const RenderQuery& query, const ImageSpec& 
 
 // A request that passed every check: the work to do.
 struct RenderRequest {
-    Scene scene;
+    ValidScene scene;
     RenderQuery query;
     Region region;      // the pixels to render: the query's region or the whole image
     std::string owner;  // the digest of the token that asked (tokens.h); "" without tokens

@@ -27,6 +27,14 @@ double seconds_since(Clock::time_point start) {
     return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// Ends a request in flight from another thread (cpp-httplib's stop() is thread-safe: it shuts
+// the socket, and the request fails). A frame of its own, never inlined, so that
+// tests/tsan.supp can name it: the library's lock inside stop() is not seen by TSan, its unlock
+// is.
+[[gnu::noinline]] void stop_request(httplib::Client& client) {
+    client.stop();
+}
+
 // One tile's way through the servers.
 struct Pending {
     std::size_t tile = 0;
@@ -250,7 +258,7 @@ class Scheduler {
             for (Deadline& d : deadlines_) {
                 if (d.client != nullptr && !d.expired && now >= d.at) {
                     d.expired = true;
-                    d.client->stop();  // thread-safe: shuts the socket, the request fails
+                    stop_request(*d.client);
                 }
             }
             ready_.wait_for(lock, std::chrono::milliseconds(20));

@@ -323,7 +323,7 @@ std::string doubling_scene(int size, int samples) {
 TEST(RequestChecks, WorstCaseRaysOverTheLimitAreRefusedNamingTheFlag) {
     const auto big = parse_scene_body(doubling_scene(64, 4), "application/json");
     ASSERT_TRUE(big) << big.error().message;
-    const auto refused = check_limits(*big, {}, Limits{});
+    const auto refused = check_limits(big->scene(), {}, Limits{});
     ASSERT_TRUE(refused);
     EXPECT_EQ(refused->status, 413);
     EXPECT_EQ(refused->code, "over_limit");
@@ -331,7 +331,7 @@ TEST(RequestChecks, WorstCaseRaysOverTheLimitAreRefusedNamingTheFlag) {
     EXPECT_NE(refused->message.find("over the limit of 1e+11"), std::string::npos)
         << refused->message;
     // The estimate is in the message: 64 x 64 pixels x 4 samples x a tree of 2^31 rays or more.
-    const double rays = worst_case_rays(*big, 64 * 64);
+    const double rays = worst_case_rays(big->scene(), 64 * 64);
     EXPECT_GE(rays, 64.0 * 64 * 4 * 2147483647.0);
     char estimate[32];
     std::snprintf(estimate, sizeof estimate, "up to %.3g rays", rays);
@@ -342,9 +342,9 @@ TEST(RequestChecks, WorstCaseRaysOverTheLimitAreRefusedNamingTheFlag) {
     ASSERT_TRUE(one);
     Limits low;
     low.max_rays = 1e9;
-    EXPECT_TRUE(check_limits(*one, {}, low));
+    EXPECT_TRUE(check_limits(one->scene(), {}, low));
     low.max_rays = 1e12;
-    EXPECT_FALSE(check_limits(*one, {}, low));
+    EXPECT_FALSE(check_limits(one->scene(), {}, low));
 }
 
 TEST(RequestChecks, EveryExampleSceneIsUnderTheDefaultRayLimit) {
@@ -356,7 +356,7 @@ TEST(RequestChecks, EveryExampleSceneIsUnderTheDefaultRayLimit) {
         ASSERT_FALSE(text.empty()) << name;
         const auto scene = parse_scene_body(text, "application/json");
         ASSERT_TRUE(scene) << name << ": " << scene.error().message;
-        EXPECT_FALSE(check_limits(*scene, {}, Limits{})) << name;
+        EXPECT_FALSE(check_limits(scene->scene(), {}, Limits{})) << name;
     }
 }
 

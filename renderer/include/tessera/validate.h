@@ -25,6 +25,8 @@ std::optional<SceneError> validate(const Scene& scene);
 // from one does not check it again. Only validated() makes one (the parsers through it).
 class ValidScene {
   public:
+    // The default Scene: every field has a default, and {"objects": []} is a valid scene.
+    ValidScene() = default;
     const Scene& scene() const { return scene_; }
     // The scene back, to edit: a World built from the edited Scene validates it again.
     Scene release() && { return std::move(scene_); }

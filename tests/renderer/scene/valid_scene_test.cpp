@@ -19,6 +19,13 @@ constexpr const char* kScene =
 constexpr const char* kBroken =
     R"({"objects": [{"type": "sphere", "center": [0, 0, -3], "radius": -1}]})";
 
+// A default-made ValidScene (what a server's request holds once its scene is freed) must be
+// one that validate() passes.
+TEST(ValidScene, TheDefaultSceneIsValid) {
+    EXPECT_FALSE(validate(ValidScene().scene()));
+    EXPECT_FALSE(validate(Scene{}));
+}
+
 TEST(ValidScene, ParsersGiveTheSameErrorsWithOrWithoutTheProof) {
     const auto plain = parse_scene(kBroken);
     const auto valid = parse_valid_scene(kBroken);

@@ -70,6 +70,9 @@ int most_threads_while_building(const Scene& scene, int threads) {
 
 TEST(WorldThreads, BuildRunsOnAtMostTheThreadsAsked) {
     const Scene scene = large_mesh();
+    // A thread started and joined first: a runtime that adds a thread of its own at the first
+    // thread start (ThreadSanitizer's background thread) has done so before `before` is taken.
+    std::thread([] {}).join();
     const int before = live_threads();
     for (int threads : {1, 2, 3}) {
         // The build's threads, the calling one included, and the watcher.
