@@ -48,7 +48,7 @@ set_tests_properties(hostile_http PROPERTIES TIMEOUT ${hostile_timeout}
 add_test(NAME server_faults
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.py $<TARGET_FILE:tessera-server>)
 set_tests_properties(server_faults PROPERTIES TIMEOUT ${server_process_timeout}
-                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
+                     ENVIRONMENT "TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN};TESSERA_SANITIZER=${TESSERA_SANITIZER}")
 
 # Security properties of the real program: loopback by default, no file read from a scene,
 # the headers of every answer, the page's Content-Security-Policy.
