@@ -15,8 +15,9 @@ resident memory (VmRSS), threads (/proc/PID/task) and open descriptors (/proc/PI
   slowloris  header bytes dripped until --request-timeout-s   408 (one request in 500)
 
 Any other answer (a 5xx other than 503 with Retry-After, no answer) fails the run. So does
-resident memory that grows 5% or more over the second half of the requests, and threads or
-descriptors that do not come back to where they were after the warm-up (after a settle of a
+resident memory that grows 5% or more over the second half of the requests (from 20,000
+requests on: a shorter run is still warming up, each of the server's ~100 workers and its
+malloc arena touched for the first time by some request), and threads or descriptors that do not come back to where they were after the warm-up (after a settle of a
 few seconds). Writes a CSV (time, requests, RSS, threads, fds) and a PNG of it.
 
     python3 bench/soak.py build/release/server/tessera-server                 # 100,000
@@ -183,6 +184,10 @@ def chart(rows, path, title):
     fig.savefig(path, dpi=100)
 
 
+# Fewer requests than this reach some workers and arenas for the first time in the second half.
+kGrowthCheckedFrom = 20_000
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("server", help="the tessera-server binary")
@@ -255,7 +260,9 @@ def main():
           f"fds: {base_fds} after warm-up, {rows[-1][4]} after settling")
     if run.done < args.requests:
         failures.append(f"only {run.done} of {args.requests} requests in {args.max_seconds} s")
-    if growth >= 0.05:
+    if run.done < kGrowthCheckedFrom:
+        print(f"(RSS growth not judged under {kGrowthCheckedFrom:,} requests: still warming up)")
+    elif growth >= 0.05:
         failures.append(f"RSS grew {growth * 100:.1f}% over the second half")
     if not settled:
         failures.append(f"threads {rows[-1][3]} (were {base_threads}), fds {rows[-1][4]} "

@@ -522,24 +522,34 @@ Expected<std::string, ApiError> read_body(const Request& req, const ContentReade
         std::from_chars(length.data(), length.data() + length.size(), expected);
         expected = std::min<std::size_t>(expected, limit);
     }
-    // Waiting for the budget ends with the request's own time to arrive.
-    const auto wait_until = std::min(Clock::now() + kParseWait, BoundedServer::read_deadline());
+    // Waiting for the budget takes at most half of what is left of the request's own time to
+    // arrive: the other half is for reading the rest of a refused body, so that its 503 is
+    // seen.
+    const auto now = Clock::now();
+    const auto wait_until =
+        now + std::min<Clock::duration>(kParseWait, (BoundedServer::read_deadline() - now) / 2);
     bool over = false;
     bool refused = false;
+    std::size_t received = 0;
     const bool ok = reader([&](const char* data, std::size_t length) {
         // Counted after decompression too (Content-Encoding: gzip), so a small compressed
         // body cannot unpack into a huge one.
-        const std::size_t total = body.size() + length;
-        if (total > limit) {
+        received += length;
+        if (received > limit) {
             over = true;
             return false;
         }
+        // A body refused its share is read to its end and dropped, so that its client, still
+        // sending, gets the 503 rather than a reset connection.
+        if (refused) return true;
+        const std::size_t total = body.size() + length;
         if (total > kFreeBodyBytes + share.bytes()) {
             const std::size_t want =
                 std::max({total, expected, body.size() + kBodyShareStep}) - kFreeBodyBytes;
             if (!share.grow_to(std::min<std::size_t>(want, limit), wait_until)) {
                 refused = true;
-                return false;
+                std::string().swap(body);
+                return true;
             }
             if (expected > 0 && body.capacity() < expected) body.reserve(expected);
         }
@@ -547,10 +557,10 @@ Expected<std::string, ApiError> read_body(const Request& req, const ContentReade
         return true;
     });
     if (over) return Unexpected{body_too_large(0, limit)};
-    if (refused) return Unexpected{budget_refusal()};
     if (!ok && BoundedServer::timed_out()) return Unexpected{request_timeout(timeout_s)};
     if (!ok) return Unexpected{bad_request("the body could not be read to its end")};
     t_trace.body_read = true;
+    if (refused) return Unexpected{budget_refusal()};
     return body;
 }
 

@@ -363,7 +363,14 @@ def bodies_in_flight_bounded():
         threads = [threading.Thread(target=client, args=(i,)) for i in range(clients)]
         for t in threads:
             t.start()
-        time.sleep(2.5)  # every body has sent what it will; none has ended
+        time.sleep(1)
+        # A whole body sent now finds the budget taken: it is read to its end, dropped, and
+        # answered 503 (not a reset connection while its client still sends).
+        whole, _ = exchange(server.port, build("POST", "/v1/render", b" " * size, JSON))
+        if whole is None or whole.status != 503 or not whole.header("Retry-After"):
+            fail(f"a whole body while the budget is taken: "
+                 f"{whole.status if whole else 'no answer'}, not 503 with Retry-After")
+        time.sleep(1)  # every held body has sent what it will; none has ended
         grown = server.rss_mb() - base
         for t in threads:
             t.join(HANG)
@@ -375,10 +382,8 @@ def bodies_in_flight_bounded():
                 fail(f"a held body was answered {a.status if a else 'nothing'}, not 408 or 503")
             if a.status == 503 and not a.header("Retry-After"):
                 fail("a 503 without Retry-After")
-        if 503 not in statuses:
-            fail("no body was refused for want of budget")
-        # Under a sanitizer RSS counts its shadow memory and quarantine too: the 503s above
-        # still show the budget at work.
+        # Under a sanitizer RSS counts its shadow memory and quarantine too: the whole body's
+        # 503 above still shows the budget at work.
         if os.environ.get("TESSERA_SANITIZER"):
             print(f"  (RSS not bounded under {os.environ['TESSERA_SANITIZER']} sanitizers)")
         elif grown > budget_mb + 32:
