@@ -286,7 +286,9 @@ def _mega(x):
 
 
 def _triangles(n):
-    return f"{n // 1000} k" if n < 1000000 else f"{n / 1e6:g} M"
+    """968 -> "1 k", 100352 -> "100 k", 999698 -> "1 M", 3998792 -> "4 M"."""
+    thousands = round(n / 1000)
+    return f"{max(thousands, 1)} k" if thousands < 1000 else f"{round(n / 1e6, 1):g} M"
 
 
 def docs_block(rows, notes, stamp):
