@@ -102,6 +102,23 @@ ApiError too_many_streams(int limit, int retry_after_s) {
     return e;
 }
 
+ApiError bodies_busy(int retry_after_s) {
+    ApiError e = make(503, "busy",
+                      "too many large scenes are being read at once; retry after " +
+                          std::to_string(retry_after_s) + " s");
+    e.retry_after_s = retry_after_s;
+    return e;
+}
+
+ApiError too_many_images(int limit, int retry_after_s) {
+    ApiError e = make(503, "busy",
+                      "the limit of " + std::to_string(limit) +
+                          " job images being sent at once is reached; retry after " +
+                          std::to_string(retry_after_s) + " s");
+    e.retry_after_s = retry_after_s;
+    return e;
+}
+
 ApiError draining(int retry_after_s) {
     ApiError e = make(503, "draining", "the server is shutting down and takes no new work");
     e.retry_after_s = retry_after_s;

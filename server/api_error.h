@@ -45,6 +45,8 @@ ApiError request_timeout(int limit_s);
 ApiError headers_too_large(std::size_t limit_bytes);
 ApiError busy(int retry_after_s);                         // every render slot and queue place taken
 ApiError too_many_streams(int limit, int retry_after_s);  // --max-streams event streams open
+ApiError bodies_busy(int retry_after_s);                  // the bodies' memory budget is taken
+ApiError too_many_images(int limit, int retry_after_s);   // job image answers in flight
 ApiError draining(int retry_after_s);                     // shutting down: no new work
 ApiError out_of_memory();
 ApiError client_closed();  // only for the log and metrics: nobody is left to read it

@@ -490,12 +490,6 @@ void HttpApi::Impl::add_routes() {
 
 namespace {
 
-ApiError budget_refusal() {
-    ApiError refused = busy(1);
-    refused.message = "too many large scenes are being read at once; retry after 1 s";
-    return refused;
-}
-
 // The body, read up to the limit, its bytes taken from `share` (of the body budget) as they
 // arrive. A request without Content-Length or chunked encoding has no body (RFC 9112); this
 // version would otherwise wait for the connection to close.
@@ -560,7 +554,7 @@ Expected<std::string, ApiError> read_body(const Request& req, const ContentReade
     if (!ok && BoundedServer::timed_out()) return Unexpected{request_timeout(timeout_s)};
     if (!ok) return Unexpected{bad_request("the body could not be read to its end")};
     t_trace.body_read = true;
-    if (refused) return Unexpected{budget_refusal()};
+    if (refused) return Unexpected{bodies_busy(1)};
     return body;
 }
 
@@ -608,7 +602,7 @@ Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(
         read_body(req, reader, options.limits.max_body_bytes, options.request_timeout_s, share);
     if (!body) return Unexpected{body.error()};
     if (!share.grow_to(body->size(), Clock::now() + kParseWait)) {
-        return Unexpected{budget_refusal()};
+        return Unexpected{bodies_busy(1)};
     }
     auto checked = check_render_request(std::move(query).value(), *body,
                                         req.get_header_value("Content-Type"), options.limits);
@@ -674,10 +668,7 @@ void HttpApi::Impl::job_image(const Request& req, Response& res) {
     // Counted from before the encode to the end of the answer's writing (or its time limit).
     if (image_answers.fetch_add(1) >= kMaxImageAnswers) {
         --image_answers;
-        ApiError refused = busy(kImageRetryAfterS);
-        refused.message = "too many job images are being sent at once; retry after " +
-                          std::to_string(kImageRetryAfterS) + " s";
-        return write_error(res, refused);
+        return write_error(res, too_many_images(kMaxImageAnswers, kImageRetryAfterS));
     }
     const auto slot = std::shared_ptr<void>(nullptr, [this](void*) { --image_answers; });
     const JobImage image = (*job)->image();
