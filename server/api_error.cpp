@@ -85,38 +85,35 @@ ApiError headers_too_large(std::size_t limit_bytes) {
                     std::to_string(limit_bytes) + " bytes");
 }
 
-ApiError busy(int retry_after_s) {
-    ApiError e = make(503, "busy",
-                      "every render slot and queue place is taken; retry after " +
-                          std::to_string(retry_after_s) + " s");
+namespace {
+
+// A 503 busy: `what` is taken, and the client may retry after `retry_after_s`.
+ApiError busy_because(const std::string& what, int retry_after_s) {
+    ApiError e = make(503, "busy", what + "; retry after " + std::to_string(retry_after_s) + " s");
     e.retry_after_s = retry_after_s;
     return e;
+}
+
+}  // namespace
+
+ApiError busy(int retry_after_s) {
+    return busy_because("every render slot and queue place is taken", retry_after_s);
 }
 
 ApiError too_many_streams(int limit, int retry_after_s) {
-    ApiError e = make(503, "busy",
-                      "the limit of " + std::to_string(limit) +
-                          " event streams open at once (--max-streams) is reached; retry after " +
-                          std::to_string(retry_after_s) + " s");
-    e.retry_after_s = retry_after_s;
-    return e;
+    return busy_because("the limit of " + std::to_string(limit) +
+                            " event streams open at once (--max-streams) is reached",
+                        retry_after_s);
 }
 
 ApiError bodies_busy(int retry_after_s) {
-    ApiError e = make(503, "busy",
-                      "too many large scenes are being read at once; retry after " +
-                          std::to_string(retry_after_s) + " s");
-    e.retry_after_s = retry_after_s;
-    return e;
+    return busy_because("too many large scenes are being read at once", retry_after_s);
 }
 
 ApiError too_many_images(int limit, int retry_after_s) {
-    ApiError e = make(503, "busy",
-                      "the limit of " + std::to_string(limit) +
-                          " job images being sent at once is reached; retry after " +
-                          std::to_string(retry_after_s) + " s");
-    e.retry_after_s = retry_after_s;
-    return e;
+    return busy_because(
+        "the limit of " + std::to_string(limit) + " job images being sent at once is reached",
+        retry_after_s);
 }
 
 ApiError draining(int retry_after_s) {
