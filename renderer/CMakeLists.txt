@@ -4,6 +4,7 @@
 # renderer's stages"; scripts/check-layering.py checks it).
 add_library(tessera_renderer STATIC
     src/core/polygon.cpp
+    src/core/version.cpp
     src/scene/error.cpp
     src/scene/json_reader.cpp
     src/scene/mesh_transform.cpp
@@ -34,9 +35,19 @@ add_library(tessera_renderer STATIC
     src/image/png_encoder.cpp
 )
 add_library(tessera::renderer ALIAS tessera_renderer)
+# tessera/version.h's build(): a hash of the renderer's sources, made anew on every build.
+add_custom_target(tessera_build_id
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+            -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/build_id.h
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/build_id.cmake
+    BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/build_id.h
+    COMMENT "Hashing the renderer's sources (tessera::build())"
+    VERBATIM)
+add_dependencies(tessera_renderer tessera_build_id)
+target_compile_definitions(tessera_renderer PRIVATE TESSERA_VERSION="${PROJECT_VERSION}")
 target_include_directories(tessera_renderer
     PUBLIC include
-    PRIVATE src ${STB_INCLUDE_DIR})
+    PRIVATE src ${STB_INCLUDE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(tessera_renderer
     PUBLIC Threads::Threads
     PRIVATE nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB

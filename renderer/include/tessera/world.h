@@ -20,7 +20,10 @@ struct WorldInfo {
     std::uint64_t primitives = 0;         // everything in the BVH (planes are apart)
     std::uint64_t bvh_nodes = 0;
     std::uint64_t bvh_bytes = 0;  // nodes and primitive references
-    double build_ms = 0;          // Scene -> World, BVH included
+    // Everything the World holds in memory: every array at its capacity (a huge-page
+    // mapping at its mapped size), the BVH included; what a cache of Worlds must count.
+    std::uint64_t bytes = 0;
+    double build_ms = 0;  // Scene -> World, BVH included
 };
 
 class World {

@@ -38,6 +38,8 @@ class LightBuffer {
     // light. False where the buffer cannot say: it has no cells, or `slack` is beyond the
     // margin its cells were widened by.
     bool candidates(const Vec3& point, double slack, std::uint64_t& mask) const;
+    // The memory it holds beyond its own object.
+    std::size_t heap_bytes() const { return cells_.capacity() * sizeof(std::uint64_t); }
 
   private:
     Vec3 light_;

@@ -372,6 +372,35 @@ class WorldBuilder {
 
 // Validation runs once on the way to a World: here for a plain Scene, which anyone may have
 // built or edited, and in the parser for a ValidScene, whose scene cannot change after.
+namespace {
+
+template <class T, class A>
+std::uint64_t held_bytes(const std::vector<T, A>& v) {
+    if constexpr (std::is_same_v<A, detail::LargeAllocator<T>>) {
+        if (v.capacity() * sizeof(T) >= A::kMappedBytes) return A::mapped_size(v.capacity());
+    }
+    return v.capacity() * sizeof(T);
+}
+
+// WorldInfo::bytes: each array as allocated, not as filled.
+std::uint64_t world_bytes(const detail::WorldData& d) {
+    std::uint64_t bytes = sizeof(d) + held_bytes(d.materials) + held_bytes(d.lights) +
+                          held_bytes(d.triangle_blocks) + held_bytes(d.anchors) +
+                          held_bytes(d.triangle_info) + held_bytes(d.unit_normals) +
+                          held_bytes(d.normal_corners) + held_bytes(d.spheres) +
+                          held_bytes(d.sphere_material) + held_bytes(d.polygons) +
+                          held_bytes(d.polygon_material) + held_bytes(d.polygon_vertices) +
+                          held_bytes(d.planes) + held_bytes(d.plane_material) +
+                          held_bytes(d.bvh.nodes()) + held_bytes(d.items) +
+                          held_bytes(d.item_bounds) + held_bytes(d.light_buffers) +
+                          held_bytes(d.item_neighbours) + held_bytes(d.sphere_item);
+    for (const auto& buffer : d.light_buffers)
+        bytes += buffer.heap_bytes();
+    return bytes;
+}
+
+}  // namespace
+
 World::World(const Scene& scene, int threads) {
     if (auto error = validate(scene)) throw SceneException(std::move(*error));
     build(scene, threads);
@@ -386,6 +415,7 @@ void World::build(const Scene& scene, int threads) {
     auto data = detail::WorldBuilder(scene, static_cast<unsigned>(std::max(0, threads))).build();
     data->info.build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    data->info.bytes = world_bytes(*data);
     data_ = std::move(data);
 }
 
