@@ -1,29 +1,34 @@
 #!/usr/bin/env python3
-"""Scaling over servers: 1 and 2 tessera-server processes with one render thread each.
+"""Scaling over servers: 1 and 2 tessera-server processes of one render thread each, given to
+the client directly and behind nginx (docker/nginx.conf), against the local render.
 
-For each scene: the local render on one thread (the baseline), then the client over 1 and 2
-servers; the wall time, the speed-up over one server, and where the time goes, from the
-client's --stats (summed over tiles): tracing and encoding (the servers' X-Render-Ms and
-X-Encode-Ms), transfer (each request's time less those two: the network, HTTP, the scene's
-parsing and BVH build on the server, and queueing), and stitching (decoding and pasting on
-the client). Also what a tile costs on the wire (the scene up, the PNG down) and the fixed
-cost of one request (a 1 x 1 region), from which the plan for 100 machines (docs/distributed.md) is drawn.
+For each scene: the local render on 1 and 2 threads, then the client over 1 and 2 servers,
+each run on fresh servers, so that it pays for the upload and the build of the scene
+(`tessera render --server`: hash, HEAD, PUT once a server, then tiles by id). Every image is
+checked byte for byte against the local one. The time split comes from the client's --stats:
+upload (hashing, HEAD and PUT, the servers' parse and build included), build (the servers'
+build_ms), trace and encode (the servers' X-Render-Ms and X-Encode-Ms, summed over tiles),
+transfer (each tile request's time less those two), stitch (decoding and pasting here); and
+the bytes sent to each server. The heavy scene is bench/heavy_scene.py's 1M-triangle terrain,
+the scene of issue 20; the target is 2 servers within 1.3x of the local 2-thread wall time.
 
-    bench/scaling.py --tessera build/release/client/tessera \
+    bench/scaling.py --tessera build/release/client/tessera \\
                      --server build/release/server/tessera-server [--quick] [--json OUT]
 """
 
 import argparse
 import json
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 
 SOURCE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(SOURCE, "tests", "distributed"))
+sys.path.insert(0, os.path.join(SOURCE, "bench"))
+import balancer  # noqa: E402  (tests/distributed/balancer.py: docker/nginx.conf on loopback)
+import heavy_scene  # noqa: E402
 
 
 class Server:
@@ -35,7 +40,8 @@ class Server:
         prefix = "tessera-server: listening on http://127.0.0.1:"
         if not line.startswith(prefix):
             sys.exit(f"scaling: the server did not start: {line!r}")
-        self.url = "http://127.0.0.1:" + line[len(prefix):].rstrip("/\n")
+        self.port = int(line[len(prefix):].rstrip("/\n"))
+        self.url = f"http://127.0.0.1:{self.port}"
 
     def stop(self):
         self.process.terminate()
@@ -43,97 +49,117 @@ class Server:
 
 
 def scene_file(name, size, workdir):
-    """scenes/NAME.json, at WIDTHxHEIGHT when given."""
+    """The scene's file, at WIDTHxHEIGHT when given: scenes/NAME.json, or the heavy terrain."""
+    w, h = (int(v) for v in size.split("x")) if size else (None, None)
+    path = os.path.join(workdir, f"{name}.json")
+    if name.startswith("heavy"):
+        with open(path, "wb") as f:
+            f.write(heavy_scene.terrain(int(name.split(":")[1]), (w, h)))
+        return path
     with open(os.path.join(SOURCE, "scenes", name + ".json")) as f:
         scene = json.load(f)
     if size:
-        w, h = (int(v) for v in size.split("x"))
         scene["image"] = {"width": w, "height": h}
-    path = os.path.join(workdir, f"{name}.json")
     with open(path, "w") as f:
         json.dump(scene, f)
-    return path, scene["image"]["width"], scene["image"]["height"]
+    return path
 
 
-def client_stats(args):
-    r = subprocess.run([ARGS.tessera, "render", *args, "--stats", "-o", os.devnull],
+def render(args, out):
+    """The client's --stats and its wall time as this script saw it (the process's start, the
+    file's read and the image's write included)."""
+    start = time.perf_counter()
+    r = subprocess.run([ARGS.tessera, "render", *args, "--stats", "--quiet", "-o", out],
                        capture_output=True, text=True)
+    wall = time.perf_counter() - start
     if r.returncode != 0:
         sys.exit(f"scaling: tessera {' '.join(args)}: exit {r.returncode}\n{r.stderr}")
-    return json.loads(r.stderr.strip().splitlines()[-1])
+    stats = json.loads(r.stderr.strip().splitlines()[-1])
+    stats["wall_s"] = wall
+    return stats
 
 
-def post(url, body, query=""):
-    """(wall seconds, answer headers, answer bytes) of POST /v1/render."""
-    start = time.perf_counter()
-    request = urllib.request.Request(url + "/v1/render" + query, data=body, method="POST")
-    with urllib.request.urlopen(request, timeout=600) as r:
-        data = r.read()
-        return time.perf_counter() - start, r.headers, data
+def same_bytes(a, b):
+    with open(a, "rb") as fa, open(b, "rb") as fb:
+        return fa.read() == fb.read()
 
 
-def median_run(args, repeats):
-    runs = [client_stats(args) for _ in range(repeats)]
-    return sorted(runs, key=lambda s: s["ms"])[len(runs) // 2]
+def median(runs):
+    return sorted(runs, key=lambda s: s["wall_s"])[len(runs) // 2]
 
 
-def measure(name, size, tile, repeats, workdir):
-    path, width, height = scene_file(name, size, workdir)
-    body = open(path, "rb").read()
-    local = median_run([path, "--threads", "1"], repeats)
-    row = {"scene": name, "size": f"{width}x{height}", "tile": tile,
-           "local_1_thread_ms": local["ms"], "scene_bytes": len(body), "servers": []}
-    for n in (1, 2):
+def over_servers(path, n, via_nginx, repeats, expected, workdir):
+    """The median of `repeats` renders, each on n fresh servers (behind nginx if asked)."""
+    runs = []
+    for k in range(repeats):
         servers = [Server() for _ in range(n)]
+        nginx = None
         try:
-            flags = sum((["--server", s.url] for s in servers), [])
-            # Two requests in flight a server: one tracing while the other travels.
-            s = median_run([path, *flags, "--tile", str(tile), "--parallel", str(2 * n)],
-                           repeats)
-            if n == 1:
-                # One request's fixed cost (a 1 x 1 region): HTTP, parsing, the BVH build.
-                fixed = []
-                for _ in range(5 if repeats > 1 else 1):
-                    wall, headers, _ = post(servers[0].url, body, "?region=0,0,1,1")
-                    fixed.append(1000 * wall - float(headers["X-Render-Ms"]))
-                row["request_fixed_ms"] = statistics.median(fixed)
-                # A tile's PNG, from the middle of the image.
-                x, y = max(0, width // 2 - tile // 2), max(0, height // 2 - tile // 2)
-                tw, th = min(tile, width), min(tile, height)
-                _, _, png = post(servers[0].url, body, f"?region={x},{y},{tw},{th}")
-                row["tile_png_bytes"] = len(png)
+            if via_nginx:
+                nginx = balancer.Balancer([s.port for s in servers])
+                flags = ["--server", nginx.url]
+            else:
+                flags = sum((["--server", s.url] for s in servers), [])
+            out = os.path.join(workdir, f"out-{n}-{via_nginx}-{k}.png")
+            s = render([path, *flags], out)
+            s["identical"] = same_bytes(out, expected)
+            runs.append(s)
         finally:
+            if nginx:
+                nginx.stop()
             for server in servers:
                 server.stop()
-        row["servers"].append({
-            "servers": n, "wall_ms": s["ms"], "tiles": s["tiles"], "retries": s["retries"],
-            "trace_s": s["trace_s"], "encode_s": s["encode_s"],
-            "transfer_s": s["transfer_s"], "stitch_s": s["stitch_s"]})
+    return median(runs)
+
+
+def measure(name, size, repeats, nginx_too, workdir):
+    path = scene_file(name, size, workdir)
+    local_out = os.path.join(workdir, "local.png")
+    row = {"scene": name, "size": size or "scene's", "scene_bytes": os.path.getsize(path),
+           "runs": []}
+    for threads in (1, 2):
+        s = median([render([path, "--threads", str(threads)], local_out)
+                    for _ in range(repeats)])
+        row[f"local_{threads}_threads_s"] = s["wall_s"]
+    for via_nginx in ((False, True) if nginx_too else (False,)):
+        for n in (1, 2):
+            s = over_servers(path, n, via_nginx, repeats, local_out, workdir)
+            row["runs"].append({"servers": n, "nginx": via_nginx, **s})
     return row
 
 
+def fmt_bytes(n):
+    return f"{n / 1e6:.1f} MB" if n >= 1e6 else f"{n / 1e3:.1f} kB" if n >= 1e3 else f"{n} B"
+
+
 def report(rows):
-    print("| scene | size | tile | servers | wall ms | speed-up | vs local 1 thread | trace s |"
-          " encode s | transfer s | stitch s | tiles |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| scene | route | servers | wall | vs local 2 threads | speed-up over 1 server |"
+          " upload | build | trace | transfer | stitch | tiles | tile px | sent a server |"
+          " identical |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+          " --- |")
     for row in rows:
-        one = row["servers"][0]["wall_ms"]
-        for s in row["servers"]:
-            print(f"| {row['scene']} | {row['size']} | {row['tile']} | {s['servers']} |"
-                  f" {s['wall_ms']:.0f} | {one / s['wall_ms']:.2f} |"
-                  f" {row['local_1_thread_ms'] / s['wall_ms']:.2f} | {s['trace_s']:.3f} |"
-                  f" {s['encode_s']:.3f} | {s['transfer_s']:.3f} | {s['stitch_s']:.3f} |"
-                  f" {s['tiles']} |")
+        one = {}
+        for r in row["runs"]:
+            route = "nginx" if r["nginx"] else "direct"
+            if r["servers"] == 1:
+                one[route] = r["wall_s"]
+            sent = r.get("bytes_sent_per_server", [])
+            sent_text = ", ".join(fmt_bytes(b) for b in sent)
+            tiles = r.get("tiles", 0)
+            print(f"| {row['scene']} {row['size']} | {route} | {r['servers']} |"
+                  f" {r['wall_s']:.3f} s | {r['wall_s'] / row['local_2_threads_s']:.2f} |"
+                  f" {one[route] / r['wall_s']:.2f} | {r.get('upload_s', 0):.3f} s |"
+                  f" {r.get('build_s', 0):.3f} s | {r.get('trace_s', 0):.3f} s |"
+                  f" {r.get('transfer_s', 0):.3f} s | {r.get('stitch_s', 0):.3f} s |"
+                  f" {tiles} | {r.get('tile_size', '')} | {sent_text} |"
+                  f" {'yes' if r['identical'] else 'NO'} |")
     print()
-    print("| scene | local 1 thread ms | scene bytes (up, per tile) | tile PNG bytes (down) |"
-          " fixed ms per request | trace ms per tile | stitch ms per tile |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
+    print("| scene | scene bytes | local 1 thread | local 2 threads |")
+    print("| --- | --- | --- | --- |")
     for row in rows:
-        s = row["servers"][0]
-        print(f"| {row['scene']} | {row['local_1_thread_ms']:.0f} | {row['scene_bytes']} |"
-              f" {row['tile_png_bytes']} | {row['request_fixed_ms']:.2f} |"
-              f" {1000 * s['trace_s'] / s['tiles']:.2f} |"
-              f" {1000 * s['stitch_s'] / s['tiles']:.3f} |")
+        print(f"| {row['scene']} {row['size']} | {fmt_bytes(row['scene_bytes'])} |"
+              f" {row['local_1_threads_s']:.3f} s | {row['local_2_threads_s']:.3f} s |")
 
 
 def main():
@@ -142,19 +168,26 @@ def main():
     p.add_argument("--tessera", required=True)
     p.add_argument("--server", required=True)
     p.add_argument("--quick", action="store_true", help="tiny images, one run: proves it runs")
+    p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--json", help="also write the measurements here")
     ARGS = p.parse_args()
-    cases = [("whitted", "1920x1080", 64), ("soft-shadows", None, 64), ("mesh-obj", None, 64)]
-    repeats = 3
+    # (scene, size, also through nginx)
+    cases = [("heavy:1000000", "1920x1080", True), ("whitted", "1920x1080", False),
+             ("soft-shadows", None, False), ("mesh-obj", None, False)]
+    repeats = ARGS.repeats
     if ARGS.quick:
-        cases = [(name, "96x64", 32) for name, _, _ in cases]
+        cases = [("heavy:20000", "96x64", True)] + [(name, "96x64", False)
+                                                    for name, _, _ in cases[1:]]
         repeats = 1
     with tempfile.TemporaryDirectory() as workdir:
-        rows = [measure(name, size, tile, repeats, workdir) for name, size, tile in cases]
+        rows = [measure(name, size, repeats, nginx_too, workdir)
+                for name, size, nginx_too in cases]
     report(rows)
     if ARGS.json:
         with open(ARGS.json, "w") as f:
             json.dump({"machine_cores": os.cpu_count(), "rows": rows}, f, indent=1)
+    if not all(r["identical"] for row in rows for r in row["runs"]):
+        sys.exit("scaling: an image over servers differs from the local render")
 
 
 main()

@@ -2,15 +2,22 @@
 # Other C++ programs can use it; the `tessera` program is a thin layer over it.
 add_library(tessera_client STATIC
     src/batch_tile.cpp
+    src/build_check.cpp
     src/distributed.cpp
+    src/scene_id.cpp
+    src/scene_info.cpp
     src/stitch.cpp
     src/terminal_text.cpp
-    src/tile_answer.cpp)
+    src/tile_answer.cpp
+    src/tiling.cpp)
 add_library(tessera::client ALIAS tessera_client)
 target_include_directories(tessera_client PUBLIC include)
+# SHA-256 (scene_id.cpp) from OpenSSL's libcrypto, which cpp-httplib links already.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(tessera_client
     PUBLIC tessera::renderer
-    PRIVATE PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads tessera_warnings)
+    PRIVATE PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json OpenSSL::Crypto Threads::Threads
+            tessera_warnings)
 
 # `tessera`: the command-line client.
 add_executable(tessera

@@ -20,8 +20,8 @@ constexpr std::string_view kProgramHelp =
     "  tessera render SCENE -o OUT [--format png|pfm] [--region x,y,w,h]\n"
     "                 [--threads N] [--tile N] [--stats] [--quiet] [--spd]\n"
     "  tessera render SCENE -o OUT --server URL [--server URL ...]\n"
-    "                 [--tile 64] [--parallel N] [--retries 3] [--timeout 600]\n"
-    "                 [--token T]\n"
+    "                 [--tile auto|N] [--parallel N] [--retries 3] [--timeout 600]\n"
+    "                 [--token T] [--allow-mixed-builds]\n"
     "  tessera render SCENE --tiles N --index I -o TILE [--server URL]\n"
     "  tessera stitch SCENE -o OUT TILE...\n"
     "  tessera validate SCENE\n"
@@ -74,13 +74,16 @@ constexpr std::string_view kRenderHelp =
     "\n"
     "Over servers (tessera-server; one URL may be a load balancer in front of many):\n"
     "  --server URL         render on this server (http://host:port); repeatable\n"
-    "  --tile N             side of the tiles sent to the servers (default 64)\n"
+    "  --tile auto|N        side of the tiles sent to the servers (default auto: from the\n"
+    "                       requests in flight and the scene's cost, docs/distributed.md)\n"
     "  --parallel N         requests in flight in all (default two per server)\n"
     "  --retries N          further attempts for a tile that fails, each on another server\n"
     "                       where there is one (default 3)\n"
     "  --timeout S          seconds one tile's request may take in all (default 600)\n"
     "  --token T            sent as \"Authorization: Bearer T\" to servers started with\n"
     "                       --token-file (default: $TESSERA_TOKEN, which ps cannot show)\n"
+    "  --allow-mixed-builds stitch tiles from servers of different versions or builds\n"
+    "                       (refused by default: their bytes could differ)\n"
     "\n"
     "For a batch scheduler (one task a tile):\n"
     "  --tiles N --index I  render tile I (0-based) of N, bands of rows, to OUT; its\n"
@@ -205,7 +208,7 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
     std::optional<ImageFormat> format;
     bool have_output = false, have_threads = false, have_tile = false, have_spd = false,
          have_stats = false, have_parallel = false, have_retries = false, have_timeout = false,
-         have_token = false, have_quiet = false;
+         have_token = false, have_quiet = false, have_mixed = false;
     while (in.next()) {
         if (!in.is_option()) {
             if (!r.scene.empty()) {
@@ -232,6 +235,12 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
             if (auto ok = in.no_value(); !ok) return Unexpected{ok.error()};
             if (auto e = once(have_quiet)) return *e;
             r.quiet = true;
+            continue;
+        }
+        if (name == "--allow-mixed-builds") {
+            if (auto ok = in.no_value(); !ok) return Unexpected{ok.error()};
+            if (auto e = once(have_mixed)) return *e;
+            r.allow_mixed_builds = true;
             continue;
         }
         if (name == "--spd") {
@@ -301,9 +310,11 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
             slot = *n;
         } else {
             if (auto e = once(have_tile)) return *e;
-            auto n = parse_int(name, text, 1, 65536);
-            if (!n) return in.error(n.error());
-            r.tile_size = *n;
+            if (text != "auto") {
+                auto n = parse_int(name, text, 1, 65536);
+                if (!n) return in.error(n.error());
+                r.tile_size = *n;
+            }
         }
     }
     if (r.scene.empty()) return in.error("no scene given");
@@ -322,18 +333,22 @@ Expected<Command, UsageError> parse_render(std::span<const std::string_view> arg
         if (r.output == "-") return in.error("--tiles writes OUT and OUT.json: no -o -");
         if (r.servers.size() > 1) return in.error("--tiles renders one tile: at most one --server");
     }
-    if (r.servers.empty() && (have_parallel || have_retries || have_timeout || have_token)) {
+    if (r.servers.empty() &&
+        (have_parallel || have_retries || have_timeout || have_token || have_mixed)) {
         const char* flag = have_parallel  ? "--parallel"
                            : have_retries ? "--retries"
                            : have_timeout ? "--timeout"
-                                          : "--token";
+                           : have_token   ? "--token"
+                                          : "--allow-mixed-builds";
         return in.error(std::string(flag) + " applies to a render over servers (--server)");
     }
     if (!r.servers.empty() && have_threads) {
         // Taken and dropped, it would look as if it counted: the servers' own --threads do.
         return in.error("--threads applies to a render here; servers use their own --threads");
     }
-    if (!r.servers.empty() && !have_tile) r.tile_size = 64;
+    // No --tile, or --tile auto: 32 here; over servers, chosen once the scene's cost is known
+    // (tiling.h).
+    if (r.servers.empty() && r.tile_size == 0) r.tile_size = 32;
     return Command{std::move(r)};
 }
 

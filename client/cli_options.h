@@ -27,7 +27,7 @@ struct RenderArgs {
     std::optional<Region> region;           // checked against the image once it is known
     std::string region_text;                // --region as given, for that check's message
     int threads = 0;                        // 0: one per hardware thread
-    int tile_size = 32;                     // 64 over servers unless --tile is given
+    int tile_size = 0;                      // --tile; 0 (auto): 32 here, chosen over servers
     bool stats = false;
     bool quiet = false;                // --quiet: no progress bar, even on a terminal
     bool spd = false;                  // render under the SPD test procedure (spd_procedure)
@@ -36,6 +36,7 @@ struct RenderArgs {
     int retries = 3;
     int timeout_s = 600;              // --timeout: the whole of one tile's request
     std::string token;                // --token (main falls back to TESSERA_TOKEN); never printed
+    bool allow_mixed_builds = false;  // --allow-mixed-builds
     std::optional<int> tiles, index;  // --tiles N --index I: tile I of N alone, for batches
 };
 

@@ -63,20 +63,61 @@ void commit_unless_interrupted(OutputFile& output, const std::vector<std::uint8_
     output.commit(bytes);
 }
 
-void print_distributed_stats(const DistributedResult& r, int width, int height) {
-    std::fprintf(stderr,
-                 "{\"ms\":%.3f,\"samples\":%llu,\"rays\":%llu,\"rays_per_second\":%.0f,"
-                 "\"tiles\":%d,\"retries\":%d,\"trace_s\":%.3f,\"encode_s\":%.3f,"
-                 "\"transfer_s\":%.3f,\"stitch_s\":%.3f,\"width\":%d,\"height\":%d}\n",
-                 1000 * r.wall_s, static_cast<unsigned long long>(r.samples),
-                 static_cast<unsigned long long>(r.rays),
-                 r.wall_s > 0 ? static_cast<double>(r.rays) / r.wall_s : 0.0, r.tiles, r.retries,
-                 r.trace_s, r.encode_s, r.transfer_s, r.stitch_s, width, height);
+// `text` as a JSON string's contents (a URL has no control characters: checked when parsed).
+std::string json_text(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        if (c == '"' || c == '\\') out += '\\';
+        out += c;
+    }
+    return out;
 }
 
-// The image (or tile) rendered over servers.
-std::vector<std::uint8_t> render_over_servers(const RenderArgs& args, const SceneInput& in,
-                                              const std::optional<Region>& region) {
+void print_distributed_stats(const DistributedResult& r) {
+    std::string servers;
+    for (const ServerReport& s : r.servers) {
+        servers += std::string(servers.empty() ? "" : ",") + "{\"url\":\"" + json_text(s.url) +
+                   "\",\"tiles\":" + std::to_string(s.tiles) +
+                   ",\"failures\":" + std::to_string(s.failures) +
+                   ",\"uploads\":" + std::to_string(s.uploads) +
+                   ",\"upload_bytes\":" + std::to_string(s.upload_bytes) +
+                   ",\"request_bytes\":" + std::to_string(s.request_bytes) + "}";
+    }
+    std::fprintf(stderr,
+                 "{\"ms\":%.3f,\"samples\":%llu,\"rays\":%llu,\"rays_per_second\":%.0f,"
+                 "\"tiles\":%d,\"tile\":%d,\"retries\":%d,\"upload_s\":%.3f,\"build_s\":%.3f,"
+                 "\"trace_s\":%.3f,\"encode_s\":%.3f,\"transfer_s\":%.3f,\"stitch_s\":%.3f,"
+                 "\"width\":%d,\"height\":%d,\"servers\":[%s]}\n",
+                 1000 * r.wall_s, static_cast<unsigned long long>(r.samples),
+                 static_cast<unsigned long long>(r.rays),
+                 r.wall_s > 0 ? static_cast<double>(r.rays) / r.wall_s : 0.0, r.tiles, r.tile_size,
+                 r.retries, r.upload_s, r.build_s, r.trace_s, r.encode_s, r.transfer_s, r.stitch_s,
+                 r.region.width, r.region.height, servers.c_str());
+}
+
+// What a render made, with the image's size and the region, for a batch tile's description.
+struct Rendered {
+    std::vector<std::uint8_t> bytes;
+    int width = 0, height = 0;
+    std::optional<Region> region;
+};
+
+// --region and --tiles checked against the image's size: the region to render, or why not.
+Expected<std::optional<Region>, std::string> region_for(const RenderArgs& args, int width,
+                                                        int height) {
+    if (auto outside = check_region_fits(args, width, height)) return Unexpected{*outside};
+    if (args.tiles && *args.tiles > height) {
+        return Unexpected{"--tiles " + std::to_string(*args.tiles) +
+                          ": more tiles than the image's " + std::to_string(height) + " rows"};
+    }
+    if (args.tiles)
+        return std::optional<Region>(batch_tile(width, height, *args.tiles, *args.index));
+    return args.region;
+}
+
+// The image (or tile) rendered over servers, from the scene's text alone: the servers parse
+// it and say its size.
+Rendered render_over_servers(const RenderArgs& args, const std::string& text) {
     DistributedOptions o;
     o.servers = args.servers;
     o.tile_size = args.tile_size;
@@ -93,29 +134,27 @@ std::vector<std::uint8_t> render_over_servers(const RenderArgs& args, const Scen
         }
     }
     o.format = args.format;
-    o.region = region;
+    o.allow_mixed_builds = args.allow_mixed_builds;
+    o.choose_region = [&args](int width, int height) { return region_for(args, width, height); };
     o.cancel = InterruptGuard::cancel_flag();
     ProgressBar bar(!args.quiet);
     o.on_progress = [&bar](const DistributedProgress& p) {
         bar.update(p.tiles_done, p.tiles_total, p.rays, p.seconds);
     };
-    auto result = render_distributed(in.text, in.scene.scene(), o);
+    auto result = render_distributed(text, o);
     bar.finish();
     if (!result) {
         if (InterruptGuard::signal() != 0) die_of_signal(InterruptGuard::signal());
         const DistributedError& e = result.error();
-        throw Failure{e.invalid_scene ? kExitUsage : kExitFailed, "tessera render: " + e.message};
+        throw Failure{e.invalid_scene || e.usage ? kExitUsage : kExitFailed,
+                      "tessera render: " + e.message};
     }
     // Retries are reported, not hidden: the image is complete, but servers failed.
     for (const std::string& line : result->retry_log) {
         std::fprintf(stderr, "tessera render: %s\n", line.c_str());
     }
-    if (args.stats) {
-        const Region r = region.value_or(
-            Region{0, 0, in.scene.scene().image.width, in.scene.scene().image.height});
-        print_distributed_stats(*result, r.width, r.height);
-    }
-    return std::move(result->image);
+    if (args.stats) print_distributed_stats(*result);
+    return {std::move(result->image), result->width, result->height, result->region};
 }
 
 // The image (or tile) rendered here.
@@ -151,25 +190,30 @@ std::vector<std::uint8_t> render_here(const RenderArgs& args, const SceneInput& 
 }
 
 int run_render(const RenderArgs& args) {
-    SceneInput in = load_scene(args.scene);
-    if (args.spd) {
-        if (!args.servers.empty()) {
-            throw Failure{kExitUsage,
-                          "tessera render: --spd renders on this machine (no --server)"};
+    if (args.spd && !args.servers.empty()) {
+        throw Failure{kExitUsage, "tessera render: --spd renders on this machine (no --server)"};
+    }
+    // Here the scene is parsed and checked before any work; over servers it is only read: the
+    // servers validate it and say its size.
+    std::optional<SceneInput> in;
+    std::string text;
+    int width = 0, height = 0;
+    std::optional<Region> region;
+    if (args.servers.empty()) {
+        in = load_scene(args.scene, args.threads);
+        if (args.spd) {
+            // Before the region check: the procedure makes the image a pixel larger each way.
+            auto spd = validated(spd_procedure(std::move(in->scene).release()));
+            if (!spd) throw Failure{kExitUsage, describe(display_name(args.scene), spd.error())};
+            in->scene = std::move(spd).value();
         }
-        // Before the region check: the procedure makes the image a pixel larger each way.
-        auto spd = validated(spd_procedure(std::move(in.scene).release()));
-        if (!spd) throw Failure{kExitUsage, describe(display_name(args.scene), spd.error())};
-        in.scene = std::move(spd).value();
-    }
-    const int width = in.scene.scene().image.width, height = in.scene.scene().image.height;
-    if (auto outside = check_region_fits(args, width, height)) {
-        throw Failure{kExitUsage, "tessera render: " + *outside};
-    }
-    if (args.tiles && *args.tiles > height) {
-        throw Failure{kExitUsage, "tessera render: --tiles " + std::to_string(*args.tiles) +
-                                      ": more tiles than the image's " + std::to_string(height) +
-                                      " rows"};
+        width = in->scene.scene().image.width;
+        height = in->scene.scene().image.height;
+        auto chosen = region_for(args, width, height);
+        if (!chosen) throw Failure{kExitUsage, "tessera render: " + chosen.error()};
+        region = *chosen;
+    } else {
+        text = read_scene_text(args.scene);
     }
     if (args.output == "-" && ::isatty(STDOUT_FILENO)) {
         throw Failure{kExitUsage,
@@ -181,16 +225,25 @@ int run_render(const RenderArgs& args) {
     const InterruptGuard guard;
     OutputFile output(args.output);  // before the work: an unwritable path fails at once
     std::optional<OutputFile> sidecar;
-    std::optional<Region> region = args.region;
-    if (args.tiles) {
-        sidecar.emplace(sidecar_path(args.output));
-        region = batch_tile(width, height, *args.tiles, *args.index);
+    if (args.tiles) sidecar.emplace(sidecar_path(args.output));
+    std::vector<std::uint8_t> bytes;
+    if (in) {
+        bytes = render_here(args, *in, region);
+    } else {
+        Rendered r = render_over_servers(args, text);
+        bytes = std::move(r.bytes);
+        width = r.width;
+        height = r.height;
+        region = r.region;
     }
-    std::vector<std::uint8_t> bytes = args.servers.empty() ? render_here(args, in, region)
-                                                           : render_over_servers(args, in, region);
     commit_unless_interrupted(output, bytes);
     if (sidecar) {
-        const TileIdentity id{scene_hash(in.text), *args.tiles, *args.index, width, height, *region,
+        const TileIdentity id{scene_hash(in ? in->text : text),
+                              *args.tiles,
+                              *args.index,
+                              width,
+                              height,
+                              *region,
                               args.format};
         const std::string json = to_json(id);
         commit_unless_interrupted(*sidecar, std::vector<std::uint8_t>(json.begin(), json.end()));

@@ -1,11 +1,13 @@
 #include "scene_input.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 
+#include "tessera/huge_pages.h"
 #include "tessera/nff.h"
 
 namespace tessera::client {
@@ -16,8 +18,11 @@ std::string display_name(const std::string& path) {
 
 namespace {
 
-std::string read_all(int fd, const std::string& name) {
+std::string read_all(int fd, const std::string& name, std::size_t size_hint = 0) {
     std::string text;
+    // Room for the whole file at once, in huge pages: growing a 37 MB scene by doubling, a
+    // 4 KiB page fault at a time, cost more than parsing it.
+    if (size_hint > 0) reserve_huge(text, size_hint);
     char buffer[1 << 16];
     while (true) {
         const ssize_t n = ::read(fd, buffer, sizeof buffer);
@@ -31,6 +36,8 @@ std::string read_all(int fd, const std::string& name) {
     }
 }
 
+}  // namespace
+
 std::string read_scene_text(const std::string& path) {
     if (path == "-") return read_all(STDIN_FILENO, display_name(path));
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -41,10 +48,10 @@ std::string read_scene_text(const std::string& path) {
         int fd;
         ~Closer() { ::close(fd); }
     } closer{fd};
-    return read_all(fd, path);
+    struct stat st {};
+    const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+    return read_all(fd, path, regular ? static_cast<std::size_t>(st.st_size) : 0);
 }
-
-}  // namespace
 
 std::string describe(const std::string& name, const SceneError& e) {
     if (e.code != ErrorCode::malformed_json && e.line > 0 && e.path.empty()) {
@@ -70,10 +77,10 @@ std::string describe(const std::string& name, const SceneError& e) {
     return name + ": " + e.message;
 }
 
-SceneInput load_scene(const std::string& path) {
+SceneInput load_scene(const std::string& path, int threads) {
     std::string text = read_scene_text(path);
     // JSON or NFF, by the file's extension or else by its first word.
-    auto parsed = parse_valid_scene_text(text, path);
+    auto parsed = parse_valid_scene_text(text, path, threads);
     if (!parsed) throw Failure{kExitUsage, describe(display_name(path), parsed.error())};
     return {std::move(text), std::move(parsed).value()};
 }

@@ -27,9 +27,13 @@ struct SceneInput {
     ValidScene scene;
 };
 
+// The text of the scene at `path` ("-": standard input), unparsed. Throws Failure.
+std::string read_scene_text(const std::string& path);
+
 // Reads and parses the scene at `path` ("-": standard input): NFF when the path ends in .nff
-// or the text starts with an NFF entity, else JSON. Throws Failure.
-SceneInput load_scene(const std::string& path);
+// or the text starts with an NFF entity, else JSON; a mesh's OBJ text on up to `threads`
+// threads (0: one per hardware thread). Throws Failure.
+SceneInput load_scene(const std::string& path, int threads = 0);
 
 // Builds the world on at most `threads` threads (0: the build's default); throws Failure,
 // described as load_scene() does.

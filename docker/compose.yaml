@@ -7,8 +7,9 @@
 #   docker compose -f docker/compose.yaml up --build        (from the repository's root)
 #   podman-compose -f docker/compose.yaml up --build
 #
-# Renders go to the replica with the fewest in flight and are retried on another when one
-# fails; the client sees one server:
+# Renders with a body go to the replica with the fewest in flight, a kept scene's uploads and
+# tiles to the replica its id hashes to; either is retried on another when one fails, and the
+# client, which sees one server, uploads the scene again where it is missing:
 #   tessera render SCENE --server http://localhost:8080 --token "$(head -n1 docker/tokens.txt)"
 # To serve other machines, publish "8080:8080" instead: the tokens are then what keeps others
 # out. After changing the file: `docker compose -f docker/compose.yaml kill -s HUP` re-reads it.
@@ -26,6 +27,8 @@ x-server: &server
     # what the client waits on, and the balancer spreads the tiles.
     TESSERA_MAX_CONCURRENT: "1"
     TESSERA_DRAIN_TIMEOUT_S: "30"
+    # Built scenes kept for their next tiles (docs/http-api.md, "Scenes").
+    TESSERA_SCENE_CACHE_MB: "1024"
     TESSERA_TOKEN_FILE: /run/secrets/tessera_tokens
   secrets: [tessera_tokens]
   # Longer than the drain: SIGTERM lets the renders in flight finish.

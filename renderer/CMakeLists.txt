@@ -3,10 +3,12 @@
 # image, each including only its own or earlier stages (docs/architecture.md, "The
 # renderer's stages"; scripts/check-layering.py checks it).
 add_library(tessera_renderer STATIC
+    src/core/huge_pages.cpp
     src/core/polygon.cpp
     src/core/version.cpp
     src/scene/error.cpp
     src/scene/json_reader.cpp
+    src/scene/long_strings.cpp
     src/scene/mesh_transform.cpp
     src/scene/nff.cpp
     src/scene/obj_reader.cpp

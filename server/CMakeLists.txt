@@ -34,6 +34,7 @@ add_library(tessera_server STATIC
     origin_check.cpp
     render_pool.cpp
     request_checks.cpp
+    scene_cache.cpp
     stack_trim.cpp
     tokens.cpp
     watchdog.cpp)

@@ -128,6 +128,36 @@ ApiError out_of_memory() {
     return e;
 }
 
+ApiError bad_scene_id(std::string_view id) {
+    // An id can be anything a client wrote: only its start is quoted.
+    const std::string shown(id.substr(0, 80));
+    return make(400, "bad_scene_id",
+                "scene id '" + shown + (id.size() > 80 ? "...'" : "'") +
+                    ": must be the lowercase hex SHA-256 of the scene (64 digits 0-9a-f)");
+}
+
+ApiError scene_hash_mismatch(std::string_view id, std::string_view computed) {
+    return make(422, "scene_hash_mismatch",
+                "the body's SHA-256 is " + std::string(computed) + ", not the id " +
+                    std::string(id) + " of the URL: upload it to /v1/scenes/" +
+                    std::string(computed) + " (the hash of the bytes as sent)");
+}
+
+ApiError scene_not_found(std::string_view id) {
+    return make(404, "scene_not_found",
+                "no scene " + std::string(id) +
+                    " is kept here (never uploaded, or evicted since): upload it again with "
+                    "PUT /v1/scenes/" +
+                    std::string(id));
+}
+
+ApiError scene_and_body(std::string_view id) {
+    return make(400, "bad_request",
+                "the request names the kept scene scene=" + std::string(id) +
+                    " and sends a scene in its body too: send one of them (an empty body with "
+                    "?scene=, or the scene without it)");
+}
+
 ApiError client_closed() {
     // nginx's "client closed request": the client went away before the answer.
     return make(499, "client_closed", "the client closed the connection before the answer");

@@ -49,6 +49,13 @@ ApiError bodies_busy(int retry_after_s);                  // the bodies' memory 
 ApiError too_many_images(int limit, int retry_after_s);   // job image answers in flight
 ApiError draining(int retry_after_s);                     // shutting down: no new work
 ApiError out_of_memory();
+// Kept scenes (PUT /v1/scenes/ID): an id that is not 64 lowercase hex digits (400); a body
+// whose SHA-256 is not its id (422); an id not kept, or not this token's (404); and a render
+// that names a kept scene and sends one too (400).
+ApiError bad_scene_id(std::string_view id);
+ApiError scene_hash_mismatch(std::string_view id, std::string_view computed);
+ApiError scene_not_found(std::string_view id);
+ApiError scene_and_body(std::string_view id);
 ApiError client_closed();  // only for the log and metrics: nobody is left to read it
 // Something that should not happen. `what` (a library's message, which can name files or
 // internals) goes only to standard error, under a short id; the client gets that id alone.

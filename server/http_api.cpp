@@ -21,8 +21,11 @@
 #include "origin_check.h"
 #include "parse_budget.h"
 #include "request_checks.h"
+#include "scene_cache.h"
 #include "stack_trim.h"
+#include "tessera/huge_pages.h"
 #include "tessera/scene_defaults.h"
+#include "tessera/version.h"
 #include "tokens.h"
 #include "web_assets.h"
 
@@ -72,11 +75,11 @@ constexpr int kImageRetryAfterS = 1;
 // ---- Routes ----
 
 // A route of the API: its pattern (the label of its metrics), the methods it takes, and
-// whether it starts a render (and so counts against the render slots).
+// those of them that start a render or a World build (and so count against the render slots).
 struct Route {
     std::string_view pattern;
     std::string_view allow;
-    bool renders = false;
+    std::string_view renders;
 };
 
 constexpr Route kHealthz{"/healthz", "GET, HEAD"};
@@ -85,8 +88,10 @@ constexpr Route kMetrics{"/metrics", "GET, HEAD"};
 constexpr Route kExamples{"/v1/examples", "GET, HEAD"};
 constexpr Route kSceneDefaults{"/v1/scene-defaults", "GET, HEAD"};
 constexpr Route kSpeedAccuracy{"/v1/charts/speed-accuracy", "GET, HEAD"};
-constexpr Route kRender{"/v1/render", "POST", true};
-constexpr Route kJobs{"/v1/jobs", "POST", true};
+constexpr Route kRender{"/v1/render", "POST", "POST"};
+constexpr Route kJobs{"/v1/jobs", "POST", "POST"};
+constexpr Route kScenes{"/v1/scenes", "POST", "POST"};
+constexpr Route kScene{"/v1/scenes/{id}", "GET, HEAD, PUT, DELETE", "PUT"};
 constexpr Route kJob{"/v1/jobs/{id}", "GET, HEAD, DELETE"};
 constexpr Route kJobImage{"/v1/jobs/{id}/image", "GET, HEAD"};
 constexpr Route kJobEvents{"/v1/jobs/{id}/events", "GET"};
@@ -105,11 +110,16 @@ const std::vector<Route>& web_routes() {
 // The route a path belongs to, whatever the method; nothing for an unknown path.
 const Route* match_route(std::string_view path) {
     for (const Route* r : {&kHealthz, &kReadyz, &kMetrics, &kExamples, &kSceneDefaults,
-                           &kSpeedAccuracy, &kRender, &kJobs}) {
+                           &kSpeedAccuracy, &kRender, &kJobs, &kScenes}) {
         if (path == r->pattern) return r;
     }
     for (const Route& r : web_routes()) {
         if (path == r.pattern) return &r;
+    }
+    constexpr std::string_view scenes = "/v1/scenes/";
+    if (path.starts_with(scenes)) {
+        const std::string_view id = path.substr(scenes.size());
+        return id.empty() || id.find('/') != std::string_view::npos ? nullptr : &kScene;
     }
     constexpr std::string_view jobs = "/v1/jobs/";
     if (!path.starts_with(jobs)) return nullptr;
@@ -123,14 +133,18 @@ const Route* match_route(std::string_view path) {
     return nullptr;
 }
 
-bool allows(const Route& route, std::string_view method) {
-    std::string_view list = route.allow;
+// `method` is in the list ("GET, HEAD").
+bool listed(std::string_view list, std::string_view method) {
     while (!list.empty()) {
         const std::size_t comma = std::min(list.find(','), list.size());
         if (list.substr(0, comma) == method) return true;
         list.remove_prefix(std::min(comma + 2, list.size()));  // ", "
     }
     return false;
+}
+
+bool allows(const Route& route, std::string_view method) {
+    return listed(route.allow, method);
 }
 
 // ---- What one request carries from its first handler to the logger ----
@@ -232,6 +246,11 @@ struct HttpApi::Impl {
 
     // Handlers: each parses, calls, writes; errors go through write_error().
     void render(const Request& req, Response& res, const ContentReader& reader);
+    // PUT /v1/scenes/ID (`id` from the URL) and POST /v1/scenes (`id` empty: the body's hash).
+    void upload_scene(const Request& req, Response& res, const ContentReader& reader,
+                      std::string id);
+    // GET and HEAD /v1/scenes/ID (its JSON), or DELETE (`forget` it).
+    void scene_entry(const Request& req, Response& res, bool forget);
     void submit_job(const Request& req, Response& res, const ContentReader& reader);
     void job_status(const Request& req, Response& res);
     void job_image(const Request& req, Response& res);
@@ -244,7 +263,11 @@ struct HttpApi::Impl {
     void metrics_text(Response& res);
 
     Expected<RenderRequest, ApiError> read_render_request(const Request& req,
-                                                          const ContentReader& reader) const;
+                                                          const ContentReader& reader);
+    // Parses, checks and builds an uploaded scene: what SceneCache::upload runs once.
+    Expected<std::shared_ptr<const KeptScene>, ApiError> build_scene(const std::string& id,
+                                                                     std::string_view body,
+                                                                     std::string_view content_type);
     Expected<std::shared_ptr<Job>, ApiError> find_job(const Request& req);
 
     const ServerOptions options;
@@ -253,6 +276,7 @@ struct HttpApi::Impl {
     AccessLog log;
     Metrics metrics;
     JobManager jobs;
+    SceneCache scenes{options.scene_cache_bytes};
     mutable ParseBudget parse_budget{options.limits.max_body_bytes};  // bodies parsed at once
     std::atomic<int> streams{0};                                      // event streams open
     std::atomic<int> image_answers{0};  // job image answers being made or written
@@ -281,7 +305,11 @@ void HttpApi::Impl::configure() {
     // are written separately.
     http.set_tcp_nodelay(true);
     http.set_keep_alive_max_count(100);
-    http.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
+    // Which renderer answers, on every answer (errors included): a client stitching tiles from
+    // several servers refuses to mix builds that could draw different bytes.
+    http.set_default_headers({{"X-Content-Type-Options", "nosniff"},
+                              {"X-Tessera-Version", std::string(tessera::version())},
+                              {"X-Tessera-Build", std::string(tessera::build())}});
 
     http.set_expect_100_continue_handler([this](const Request& req, Response& res) {
         open_trace();
@@ -295,9 +323,12 @@ void HttpApi::Impl::configure() {
     });
     http.set_pre_routing_handler([this](const Request& req, Response& res) {
         open_trace();
-        // Only POST handlers read bodies; the connection of any other request that came with
-        // one is ended after the answer (see the logger), and the answer says so.
-        if (req.method != "POST" && has_body(req)) res.set_header("Connection", "close");
+        // Only POST handlers and the PUT of a scene read bodies; the connection of any other
+        // request that came with one is ended after the answer (see the logger), and the
+        // answer says so.
+        const bool reads_body =
+            req.method == "POST" || (req.method == "PUT" && match_route(req.path) == &kScene);
+        if (!reads_body && has_body(req)) res.set_header("Connection", "close");
         if (const auto refused = gate(req)) {
             write_error(res, *refused);
             return HandlerResponse::Handled;
@@ -437,7 +468,7 @@ std::optional<ApiError> HttpApi::Impl::precheck(const Request& req) const {
                                             options.limits.max_body_bytes)) {
         return refused;
     }
-    if (route->renders) {
+    if (listed(route->renders, req.method)) {
         if (auto refused = check_query_text(req.target)) return refused;
         if (auto refused = check_codings(req.get_header_value("Content-Encoding"),
                                          req.get_header_value("Transfer-Encoding"))) {
@@ -455,7 +486,9 @@ void HttpApi::Impl::add_routes() {
                  [this, &asset](const Request& req, Response& res) { web_file(req, res, asset); });
     }
     http.Get("/healthz", [](const Request&, Response& res) {
-        res.set_content("{\"status\":\"ok\"}\n", "application/json");
+        const nlohmann::json health = {
+            {"status", "ok"}, {"version", tessera::version()}, {"build", tessera::build()}};
+        res.set_content(json_text(health) + "\n", "application/json");
     });
     http.Get("/readyz", [this](const Request&, Response& res) { readyz(res); });
     http.Get("/metrics", [this](const Request&, Response& res) { metrics_text(res); });
@@ -475,6 +508,19 @@ void HttpApi::Impl::add_routes() {
     http.Post("/v1/jobs", [this](const Request& req, Response& res, const ContentReader& r) {
         submit_job(req, res, r);
     });
+    http.Post("/v1/scenes", [this](const Request& req, Response& res, const ContentReader& r) {
+        upload_scene(req, res, r, {});
+    });
+    http.Put(R"(/v1/scenes/([^/]+))",
+             [this](const Request& req, Response& res, const ContentReader& r) {
+                 upload_scene(req, res, r, req.matches[1].str());
+             });
+    http.Get(R"(/v1/scenes/([^/]+))",
+             [this](const Request& req, Response& res) { scene_entry(req, res, false); });
+    http.Delete(R"(/v1/scenes/([^/]+))",
+                [this](const Request& req, Response& res, const ContentReader&) {
+                    scene_entry(req, res, true);
+                });
     http.Get(R"(/v1/jobs/([^/]+))",
              [this](const Request& req, Response& res) { job_status(req, res); });
     // A DELETE body is never read (a ContentReader left unused).
@@ -545,7 +591,8 @@ Expected<std::string, ApiError> read_body(const Request& req, const ContentReade
                 std::string().swap(body);
                 return true;
             }
-            if (expected > 0 && body.capacity() < expected) body.reserve(expected);
+            // In huge pages: a large scene's 4 KiB page faults cost more than its parse.
+            if (expected > 0 && body.capacity() < expected) reserve_huge(body, expected);
         }
         body.append(data, length);
         return true;
@@ -591,10 +638,18 @@ void write_json(Response& res, int status, const nlohmann::json& body) {
 
 }  // namespace
 
-Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(
-    const Request& req, const ContentReader& reader) const {
+Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(const Request& req,
+                                                                     const ContentReader& reader) {
     auto query = parse_render_query(req.params);
     if (!query) return Unexpected{query.error()};
+    if (!query->scene.empty()) {
+        // A kept scene: no body, and the checks against what was kept of it.
+        if (has_body(req)) return Unexpected{scene_and_body(query->scene)};
+        const auto kept = scenes.find(query->scene, t_trace.owner);
+        if (!kept) return Unexpected{scene_not_found(query->scene)};
+        return check_kept_render_request(std::move(query).value(), kept->world, kept->cost,
+                                         kept->transfer, options.limits);
+    }
     // The share taken while reading is kept through the parse, grown to the whole body (the
     // bytes read without a share included).
     ParseBudget::Share share = parse_budget.empty_share();
@@ -604,13 +659,68 @@ Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(
     if (!share.grow_to(body->size(), Clock::now() + kParseWait)) {
         return Unexpected{bodies_busy(1)};
     }
-    auto checked = check_render_request(std::move(query).value(), *body,
-                                        req.get_header_value("Content-Type"), options.limits);
+    auto checked =
+        check_render_request(std::move(query).value(), *body, req.get_header_value("Content-Type"),
+                             options.limits, options.threads);
     // The JSON tree is freed by now, but glibc keeps the pages of its many small blocks in
     // this thread's arena: without a trim, every worker that once read a large scene would
     // keep that peak resident, and the budget would bound nothing.
     if (body->size() >= kTrimAfterBytes) ::malloc_trim(0);
     return checked;
+}
+
+Expected<std::shared_ptr<const KeptScene>, ApiError> HttpApi::Impl::build_scene(
+    const std::string& id, std::string_view body, std::string_view content_type) {
+    auto scene = parse_scene_body(body, content_type, options.threads);
+    if (!scene) return Unexpected{scene.error()};
+    if (auto refused = check_scene_limits(scene->scene(), options.limits)) {
+        return Unexpected{*refused};
+    }
+    const RenderSettings& render = scene->scene().render;
+    auto kept = std::make_shared<KeptScene>();
+    kept->id = id;
+    kept->cost = scene_cost(scene->scene());
+    kept->transfer = render.transfer;
+    kept->samples = render.adaptive ? render.adaptive->max_samples : render.samples;
+    kept->lights = scene->scene().lights.size();
+    auto world = jobs.build_world(*scene);
+    if (!world) return Unexpected{world.error()};
+    kept->world = std::move(world).value();
+    return std::shared_ptr<const KeptScene>(std::move(kept));
+}
+
+void HttpApi::Impl::upload_scene(const Request& req, Response& res, const ContentReader& reader,
+                                 std::string id) {
+    if (!req.params.empty()) {
+        return write_error(res, bad_request("an upload takes no query parameters"));
+    }
+    if (!id.empty() && !is_scene_id(id)) return write_error(res, bad_scene_id(id));
+    ParseBudget::Share share = parse_budget.empty_share();
+    auto body =
+        read_body(req, reader, options.limits.max_body_bytes, options.request_timeout_s, share);
+    if (!body) return write_error(res, body.error());
+    if (!share.grow_to(body->size(), Clock::now() + kParseWait)) {
+        return write_error(res, bodies_busy(1));
+    }
+    const std::string computed = scene_id_of(*body);
+    if (id.empty()) id = computed;
+    if (id != computed) return write_error(res, scene_hash_mismatch(id, computed));
+    auto uploaded = scenes.upload(id, t_trace.owner, [&] {
+        return build_scene(id, *body, req.get_header_value("Content-Type"));
+    });
+    if (body->size() >= kTrimAfterBytes) ::malloc_trim(0);  // see read_render_request
+    if (!uploaded) return write_error(res, uploaded.error());
+    res.set_header("Location", "/v1/scenes/" + id);
+    write_json(res, uploaded->created ? 201 : 200,
+               kept_scene_json(*uploaded->scene, uploaded->kept));
+}
+
+void HttpApi::Impl::scene_entry(const Request& req, Response& res, bool forget) {
+    const std::string id = req.matches[1].str();
+    if (!is_scene_id(id)) return write_error(res, bad_scene_id(id));
+    const auto scene = forget ? scenes.forget(id, t_trace.owner) : scenes.find(id, t_trace.owner);
+    if (!scene) return write_error(res, scene_not_found(id));
+    write_json(res, 200, kept_scene_json(*scene, !forget));
 }
 
 void HttpApi::Impl::render(const Request& req, Response& res, const ContentReader& reader) {
@@ -760,8 +870,8 @@ void HttpApi::Impl::scene_defaults_answer(const Request& req, Response& res) con
 }
 
 void HttpApi::Impl::metrics_text(Response& res) {
-    const Gauges gauges{jobs.queued(), jobs.running(), streams.load(), jobs.kept(),
-                        jobs.accepted()};
+    const Gauges gauges{jobs.queued(), jobs.running(),  streams.load(),
+                        jobs.kept(),   jobs.accepted(), scenes.counts()};
     res.set_header("Cache-Control", "no-store");
     res.set_content(metrics.text(gauges), "text/plain; version=0.0.4; charset=utf-8");
 }

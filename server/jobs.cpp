@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <future>
 #include <new>
 #include <random>
 
@@ -53,7 +54,7 @@ Job::Job(std::string id, RenderRequest request, bool keep_progress, Metrics& met
       keep_progress_(keep_progress),
       metrics_(metrics),
       request_(std::move(request)),
-      transfer_(request_.scene.scene().render.transfer),
+      transfer_(request_.world ? request_.transfer : request_.scene.scene().render.transfer),
       tiles_total_(tile_count(request_.region)) {}
 
 JobStatus Job::status_locked() const {
@@ -162,6 +163,7 @@ void Job::end_locked(JobState state, std::optional<ApiError> error) {
     ended_ = Clock::now();
     progress_ = Image();  // the bytes hold what is left of it
     request_.scene = ValidScene();
+    request_.world.reset();  // a kept scene's World is no longer held by this job
     const RenderStats stats = stats_.value_or(RenderStats{});
     metrics_.count_render(state_name(state), stats.ms / 1000, stats.rays());
     changed_.notify_all();
@@ -228,9 +230,9 @@ void Job::run(int threads, int timeout_s, Watchdog& watchdog,
             const std::lock_guard lock(mutex_);
             progress_ = std::move(blank);
         }
-        std::optional<World> world;
-        world.emplace(request_.scene, threads);
-        {
+        std::shared_ptr<const World> world = request_.world;
+        if (!world) {
+            world = std::make_shared<const World>(request_.scene, threads);
             // The World holds what tracing needs; the scene can go (meshes can be large).
             const std::lock_guard lock(mutex_);
             request_.scene = ValidScene();
@@ -365,6 +367,29 @@ Expected<std::shared_ptr<Job>, ApiError> JobManager::start(RenderRequest request
     if (keep) jobs_.emplace(job->id(), job);
     active_.push_back(job);
     return job;
+}
+
+Expected<std::shared_ptr<const World>, ApiError> JobManager::build_world(const ValidScene& scene) {
+    using Built = Expected<std::shared_ptr<const World>, ApiError>;
+    auto promise = std::make_shared<std::promise<Built>>();
+    std::future<Built> built = promise->get_future();
+    const int threads = settings_.threads;
+    // The task holds `scene` by reference: this call waits for it (an accepted task always
+    // runs, the pool's destructor waits for it).
+    const RenderPool::Submitted submitted =
+        pool_.submit([promise, &scene, threads](const RenderPool::FreeSlot&) {
+            try {
+                promise->set_value(std::make_shared<const World>(scene, threads));
+            } catch (const SceneException& e) {
+                promise->set_value(Unexpected{scene_refused(e.error())});
+            } catch (const std::bad_alloc&) {
+                promise->set_value(Unexpected{out_of_memory()});
+            } catch (const std::exception& e) {
+                promise->set_value(Unexpected{internal(e.what())});
+            }
+        });
+    if (auto refused = refusal(submitted.admission)) return Unexpected{*refused};
+    return built.get();
 }
 
 std::shared_ptr<Job> JobManager::find(std::string_view id) {

@@ -169,6 +169,10 @@ class JobManager {
     // Refused with 503 when every slot and queue place is taken, or while draining.
     Expected<std::shared_ptr<Job>, ApiError> start(RenderRequest request, bool keep);
 
+    // Builds the scene's World on the render pool, as a render would (a slot, or a place in
+    // the queue, else 503), and waits for it: an upload of a scene to keep.
+    Expected<std::shared_ptr<const World>, ApiError> build_world(const ValidScene& scene);
+
     // The job with this id; nothing when there is none or it has been forgotten.
     std::shared_ptr<Job> find(std::string_view id);
 

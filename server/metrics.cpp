@@ -116,6 +116,29 @@ std::string Metrics::text(const Gauges& gauges) const {
     out += "tessera_event_streams " + std::to_string(gauges.event_streams) + "\n";
     header(out, "tessera_jobs_kept", "gauge", "Jobs known to GET /v1/jobs/ID, finished or not.");
     out += "tessera_jobs_kept " + std::to_string(gauges.jobs_kept) + "\n";
+
+    const SceneCacheCounts& cache = gauges.scene_cache;
+    const auto one = [&out](std::string_view name, std::string_view type, std::string_view help,
+                            std::uint64_t value) {
+        header(out, name, type, help);
+        out += std::string(name) + " " + std::to_string(value) + "\n";
+    };
+    one("tessera_scene_cache_bytes", "gauge",
+        "Memory of the kept scenes' Worlds (BVH included) and their entries, in bytes.",
+        cache.bytes);
+    one("tessera_scene_cache_scenes", "gauge", "Scenes kept built (PUT /v1/scenes/ID).",
+        cache.scenes);
+    one("tessera_scene_cache_budget_bytes", "gauge",
+        "The kept scenes' memory budget (--scene-cache-mb), in bytes.", cache.budget_bytes);
+    one("tessera_scene_cache_hits_total", "counter",
+        "Lookups of a kept scene by id (render, HEAD, GET, upload) that found it.", cache.hits);
+    one("tessera_scene_cache_misses_total", "counter",
+        "Lookups of a kept scene by id that did not find it (an upload that builds included).",
+        cache.misses);
+    one("tessera_scene_cache_evictions_total", "counter",
+        "Kept scenes dropped, least recently used first, to make room for another.",
+        cache.evictions);
+    one("tessera_scene_builds_total", "counter", "Worlds built for scene uploads.", cache.builds);
     return out;
 }
 

@@ -14,6 +14,17 @@
 
 namespace tessera::server {
 
+// The kept scenes' cache (scene_cache.h), read whole at scrape time: its gauges and counters.
+struct SceneCacheCounts {
+    std::uint64_t bytes = 0;  // Worlds kept, with each entry's own bookkeeping
+    std::uint64_t scenes = 0;
+    std::uint64_t budget_bytes = 0;  // --scene-cache-mb
+    std::uint64_t hits = 0;          // lookups of a scene by id that found it
+    std::uint64_t misses = 0;        // ... that did not (an upload that builds is one)
+    std::uint64_t evictions = 0;     // scenes dropped for room (a DELETE is not one)
+    std::uint64_t builds = 0;        // Worlds built for uploads
+};
+
 // Values that are read, not counted: taken from their owners when /metrics is asked for.
 struct Gauges {
     int queue_length = 0;
@@ -21,6 +32,7 @@ struct Gauges {
     int event_streams = 0;
     std::size_t jobs_kept = 0;
     std::uint64_t renders_accepted = 0;  // a counter, read where the gauges are
+    SceneCacheCounts scene_cache;
 };
 
 class Metrics {

@@ -84,6 +84,13 @@ const std::vector<Flag>& flags() {
          1'000'000, [](ServerOptions& o, std::int64_t v) { o.max_jobs = static_cast<int>(v); }},
         {"--job-ttl-s", "S", "how long a finished job is kept, seconds (default 600)", 0,
          100'000'000, [](ServerOptions& o, std::int64_t v) { o.job_ttl_s = static_cast<int>(v); }},
+        {"--scene-cache-mb", "N",
+         "memory for scenes kept built (PUT /v1/scenes/ID), MiB; the least recently used go "
+         "first, 0 keeps none (default 1024)",
+         0, 1 << 30,
+         [](ServerOptions& o, std::int64_t v) {
+             o.scene_cache_bytes = static_cast<std::uint64_t>(v) << 20;
+         }},
         {"--examples-dir", "DIR",
          "the scenes served by /v1/examples (default: the repository's scenes/)", 0, -1, nullptr,
          [](ServerOptions& o, std::string v) { o.examples_dir = std::move(v); }},

@@ -42,8 +42,11 @@ struct ServerOptions {
     int render_timeout_s = 600;
     int request_timeout_s = 60;  // a request's headers and body must arrive within this
     int drain_timeout_s = 30;
-    int max_jobs = 100;           // finished jobs kept for GET; the oldest is forgotten first
-    int job_ttl_s = 600;          // a finished job is forgotten this long after it finished
+    int max_jobs = 100;   // finished jobs kept for GET; the oldest is forgotten first
+    int job_ttl_s = 600;  // a finished job is forgotten this long after it finished
+    // Memory for kept scenes' Worlds (--scene-cache-mb; 0 keeps none). 1 GiB holds a scene of
+    // a few million triangles, or many small ones, beside the renders' own memory.
+    std::uint64_t scene_cache_bytes = std::uint64_t{1024} << 20;
     std::string examples_dir;     // empty: the default places (examples.h)
     std::string charts_dir;       // empty: the default places (charts.h)
     std::string token_file;       // empty: no tokens, every request may render (tokens.h)

@@ -7,6 +7,7 @@
 #include <variant>
 #include <vector>
 
+#include "scene_cache.h"
 #include "tessera/nff.h"
 #include "tessera/scene_json.h"
 #include "tessera/work_estimate.h"
@@ -56,14 +57,17 @@ Expected<RenderQuery, ApiError> parse_render_query(const QueryParams& params) {
             } else {
                 return Unexpected{bad_request("format=" + value + ": must be png or pfm")};
             }
+        } else if (key == "scene") {
+            if (!is_scene_id(value)) return Unexpected{bad_scene_id(value)};
+            query.scene = value;
         } else if (key == "region") {
             auto region = parse_region_param(value);
             if (!region) return Unexpected{region.error()};
             query.region = *region;
             query.region_text = value;
         } else {
-            return Unexpected{
-                bad_request("unknown query parameter '" + key + "' (known: format, region)")};
+            return Unexpected{bad_request("unknown query parameter '" + key +
+                                          "' (known: format, region, scene)")};
         }
     }
     return query;
@@ -127,27 +131,54 @@ std::optional<ApiError> check_content_length(std::string_view content_length,
 }
 
 Expected<ValidScene, ApiError> parse_scene_body(std::string_view body,
-                                                std::string_view content_type) {
+                                                std::string_view content_type, int threads) {
     const std::string type = media_type(content_type);
     Expected<ValidScene, SceneError> parsed =
         type == "text/x-nff" || type == "application/x-nff" ? parse_valid_nff(body)
-        : type == "application/json"                        ? parse_valid_scene(body)
-                                                            : parse_valid_scene_text(body, "");
+        : type == "application/json"                        ? parse_valid_scene(body, threads)
+                                     : parse_valid_scene_text(body, "", threads);
     if (!parsed) return Unexpected{scene_refused(parsed.error())};
     return std::move(parsed).value();
 }
 
-std::optional<ApiError> check_limits(const Scene& scene, const RenderQuery& query,
+namespace {
+
+std::int64_t pixels_of(const RenderQuery& query, const ImageSpec& image) {
+    return query.region ? query.region->pixel_count()
+                        : static_cast<std::int64_t>(image.width) * image.height;
+}
+
+std::optional<ApiError> check_pixels(const RenderQuery& query, const ImageSpec& image,
                                      const Limits& limits) {
-    const std::int64_t pixels =
-        query.region ? query.region->pixel_count()
-                     : static_cast<std::int64_t>(scene.image.width) * scene.image.height;
-    if (pixels > limits.max_pixels) {
-        const std::string what = query.region ? "region of " : "image of ";
-        return over_limit(what + std::to_string(pixels) + " pixels is over the limit of " +
-                              with_flag(limits.max_pixels, "--max-pixels"),
-                          query.region ? "" : "/image");
-    }
+    const std::int64_t pixels = pixels_of(query, image);
+    if (pixels <= limits.max_pixels) return std::nullopt;
+    const std::string what = query.region ? "region of " : "image of ";
+    return over_limit(what + std::to_string(pixels) + " pixels is over the limit of " +
+                          with_flag(limits.max_pixels, "--max-pixels"),
+                      query.region ? "" : "/image");
+}
+
+// Last, the whole: pixels x samples x the largest ray tree that max_depth, min_weight and
+// the materials allow (a tree of reflection plus transmission doubles at every level).
+std::optional<ApiError> check_rays(const SceneCost& cost, const RenderQuery& query,
+                                   const Limits& limits) {
+    const double rays = static_cast<double>(pixels_of(query, cost.image)) * cost.rays_per_pixel;
+    if (rays <= limits.max_rays) return std::nullopt;
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "the render may trace up to %.3g rays at worst (pixels x samples x ray "
+                  "tree to max_depth), over the limit of %.3g (--max-rays)",
+                  rays, limits.max_rays);
+    return over_limit(text);
+}
+
+}  // namespace
+
+SceneCost scene_cost(const Scene& scene) {
+    return SceneCost{scene.image, worst_case_rays(scene, 1)};
+}
+
+std::optional<ApiError> check_scene_limits(const Scene& scene, const Limits& limits) {
     const RenderSettings& render = scene.render;
     const std::string samples_limit = with_flag(limits.max_samples, "--max-samples");
     if (render.samples > limits.max_samples) {
@@ -182,18 +213,21 @@ std::optional<ApiError> check_limits(const Scene& scene, const RenderQuery& quer
                 with_flag(static_cast<std::int64_t>(limits.max_triangles), "--max-triangles"),
             "/objects");
     }
-    // Last, the whole: pixels x samples x the largest ray tree that max_depth, min_weight and
-    // the materials allow (a tree of reflection plus transmission doubles at every level).
-    const double rays = worst_case_rays(scene, static_cast<std::uint64_t>(pixels));
-    if (!(rays <= limits.max_rays)) {
-        char text[160];
-        std::snprintf(text, sizeof text,
-                      "the render may trace up to %.3g rays at worst (pixels x samples x ray "
-                      "tree to max_depth), over the limit of %.3g (--max-rays)",
-                      rays, limits.max_rays);
-        return over_limit(text);
-    }
     return std::nullopt;
+}
+
+std::optional<ApiError> check_region_limits(const SceneCost& cost, const RenderQuery& query,
+                                            const Limits& limits) {
+    if (auto refused = check_pixels(query, cost.image, limits)) return refused;
+    return check_rays(cost, query, limits);
+}
+
+std::optional<ApiError> check_limits(const Scene& scene, const RenderQuery& query,
+                                     const Limits& limits) {
+    if (auto refused = check_pixels(query, scene.image, limits)) return refused;
+    if (auto refused = check_scene_limits(scene, limits)) return refused;
+    // The ray bound is weighed only for a depth within its limit (it grows as 2^max_depth).
+    return check_rays(scene_cost(scene), query, limits);
 }
 
 std::optional<ApiError> check_region(const RenderQuery& query, const ImageSpec& image) {
@@ -205,14 +239,33 @@ std::optional<ApiError> check_region(const RenderQuery& query, const ImageSpec& 
 
 Expected<RenderRequest, ApiError> check_render_request(RenderQuery query, std::string_view body,
                                                        std::string_view content_type,
-                                                       const Limits& limits) {
-    auto scene = parse_scene_body(body, content_type);
+                                                       const Limits& limits, int threads) {
+    auto scene = parse_scene_body(body, content_type, threads);
     if (!scene) return Unexpected{scene.error()};
     const ImageSpec& image = scene->scene().image;
     if (auto refused = check_region(query, image)) return Unexpected{*refused};
     if (auto refused = check_limits(scene->scene(), query, limits)) return Unexpected{*refused};
     const Region region = query.region.value_or(Region{0, 0, image.width, image.height});
-    return RenderRequest{std::move(scene).value(), std::move(query), region, {}};
+    RenderRequest request;
+    request.scene = std::move(scene).value();
+    request.query = std::move(query);
+    request.region = region;
+    return request;
+}
+
+Expected<RenderRequest, ApiError> check_kept_render_request(RenderQuery query,
+                                                            std::shared_ptr<const World> world,
+                                                            const SceneCost& cost,
+                                                            Transfer transfer,
+                                                            const Limits& limits) {
+    if (auto refused = check_region(query, cost.image)) return Unexpected{*refused};
+    if (auto refused = check_region_limits(cost, query, limits)) return Unexpected{*refused};
+    RenderRequest request;
+    request.world = std::move(world);
+    request.transfer = transfer;
+    request.region = query.region.value_or(Region{0, 0, cost.image.width, cost.image.height});
+    request.query = std::move(query);
+    return request;
 }
 
 }  // namespace tessera::server

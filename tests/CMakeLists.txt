@@ -12,7 +12,9 @@ endif()
 add_executable(renderer_tests
     renderer/cluttered_scene.cpp
     renderer/core/portable_math_test.cpp
+    renderer/scene/long_strings_test.cpp
     renderer/scene/nff_test.cpp
+    renderer/scene/obj_reader_parallel_test.cpp
     renderer/scene/obj_reader_test.cpp
     renderer/scene/scene_json_test.cpp
     renderer/scene/valid_scene_test.cpp
@@ -82,7 +84,8 @@ if(NOT TESSERA_SANITIZER STREQUAL "thread")
 
     # The command line, driven as a user drives it.
     add_test(NAME cli COMMAND ${CMAKE_COMMAND} -E env TESSERA=$<TARGET_FILE:tessera>
-             SCENES=${PROJECT_SOURCE_DIR}/scenes bash ${CMAKE_CURRENT_SOURCE_DIR}/client/cli_test.sh)
+             TESSERA_SERVER=$<TARGET_FILE:tessera-server> SCENES=${PROJECT_SOURCE_DIR}/scenes
+             bash ${CMAKE_CURRENT_SOURCE_DIR}/client/cli_test.sh)
 endif()
 
 if(NOT TESSERA_SANITIZER)
@@ -114,12 +117,16 @@ endif()
 # The client library: distributed renders against in-process servers, batch tiles, stitch.
 add_executable(client_tests
     client/distributed_test.cpp
+    client/fake_scene_server.cpp
     client/hostile_server_test.cpp
+    client/scene_id_test.cpp
+    client/scene_upload_test.cpp
     client/stitch_test.cpp
     client/terminal_text_test.cpp
-    client/tile_answer_test.cpp)
+    client/tile_answer_test.cpp
+    client/tiling_test.cpp)
 target_link_libraries(client_tests PRIVATE tessera::client tessera::server GTest::gtest_main
-                      ZLIB::ZLIB tessera_warnings)
+                      ZLIB::ZLIB nlohmann_json::nlohmann_json tessera_warnings)
 gtest_discover_tests(client_tests DISCOVERY_TIMEOUT 60)
 
 # Three servers behind a real nginx (config generated from docker/nginx.conf) on loopback:

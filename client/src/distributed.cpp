@@ -12,11 +12,16 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "build_check.h"
+#include "scene_info.h"
+#include "tessera/client/scene_id.h"
 #include "tessera/client/terminal_text.h"
 #include "tessera/client/tile_answer.h"
+#include "tessera/client/tiling.h"
 #include "tessera/image.h"
 #include "tessera/nff.h"
 #include "tessera/render.h"
+#include "tessera/tiles.h"
 
 namespace tessera::client {
 namespace {
@@ -35,21 +40,36 @@ double seconds_since(Clock::time_point start) {
     client.stop();
 }
 
+// A tile whose server had forgotten the scene is sent again after an upload without counting
+// as a failed attempt, this many times; past them it counts, so that a server that forgets
+// every scene at once cannot hold a tile forever.
+constexpr int kFreeUploadsPerTile = 2;
+
 // One tile's way through the servers.
 struct Pending {
     std::size_t tile = 0;
     int attempts = 0;
+    int uploads = 0;              // times its server had forgotten the scene
     std::vector<bool> failed_on;  // per server
+};
+
+// What a server has of the scene, as far as this render knows.
+struct ServerScene {
+    bool known = false;    // it said it has the scene (GET, or PUT)
+    bool kept = true;      // false: tiles carry the scene in their body
+    bool missing = false;  // it answered a tile with scene_not_found: PUT without asking
+    int generation = 0;    // counts its uploads and checks, so a 404 forgets only what it saw
 };
 
 // What one attempt came back with.
 struct Attempt {
-    enum class Outcome { done, retry, fatal } outcome = Outcome::fatal;
+    enum class Outcome { done, retry, fatal, upload } outcome = Outcome::fatal;
     std::string why;  // for retry and fatal
     bool invalid_scene = false;
     bool unreachable = false;  // no answer at all
     double request_s = 0, trace_s = 0, encode_s = 0;
     std::uint64_t rays = 0, samples = 0;
+    std::uint64_t sent = 0;  // bytes of the tile's request
     std::string body;
 };
 
@@ -85,6 +105,30 @@ std::string error_message(int status, const std::string& body) {
     }
 }
 
+// The error's code in the API's error shape ("scene_not_found"), or "".
+std::string error_code(const std::string& body) {
+    try {
+        return nlohmann::json::parse(body).at("error").at("code").get<std::string>();
+    } catch (const std::exception&) {
+        return {};
+    }
+}
+
+// About what a request costs on the wire: its request line, the headers set here and those
+// cpp-httplib adds (Host, Accept, User-Agent, Connection, Content-Length), and its body.
+std::uint64_t request_bytes(const httplib::Request& req, const std::string& url) {
+    const std::size_t body = req.content_provider_ ? req.content_length_ : req.body.size();
+    std::uint64_t n = req.method.size() + 1 + req.path.size() + 11 + body;
+    for (const auto& [k, v] : req.headers)
+        n += k.size() + 2 + v.size() + 2;
+    n += 6 + url.size() + 2 + 13 + 12 + 23 + 24 + 18 + std::to_string(body).size() + 2;
+    return n;
+}
+
+std::string size_text(int w, int h) {
+    return std::to_string(w) + "x" + std::to_string(h);
+}
+
 // A request in flight and when it must be over (Scheduler::watch stops it then).
 struct Deadline {
     httplib::Client* client = nullptr;
@@ -92,38 +136,41 @@ struct Deadline {
     bool expired = false;
 };
 
+// A short answer (a scene's JSON, or an error's) and the build that sent it.
+struct SmallAnswer {
+    std::optional<httplib::Error> error;  // no answer at all
+    int status = 0;
+    std::string body, version, build;
+};
+
 class Scheduler {
   public:
-    Scheduler(std::string_view scene_text, const Scene& scene, const DistributedOptions& o)
-        : text_(scene_text), o_(o) {
-        region_ = o.region.value_or(Region{0, 0, scene.image.width, scene.image.height});
-        tiles_ = plan_tiles(region_, std::max(1, o.tile_size));
+    Scheduler(std::string_view scene_text, const DistributedOptions& o)
+        : text_(scene_text), o_(o), builds_(o.allow_mixed_builds), upload_locks_(o.servers.size()) {
         content_type_ = looks_like_nff(text_) ? "text/x-nff" : "application/json";
         in_flight_.assign(o.servers.size(), 0);
         down_until_.assign(o.servers.size(), Clock::time_point{});
         backoff_.assign(o.servers.size(), 0.0);
+        scenes_.assign(o.servers.size(), ServerScene{});
         result_.servers.resize(o.servers.size());
         for (std::size_t s = 0; s < o.servers.size(); ++s)
             result_.servers[s].url = o.servers[s];
-        for (std::size_t t = 0; t < tiles_.size(); ++t) {
-            pending_.push_back({t, 0, std::vector<bool>(o.servers.size(), false)});
-        }
-        if (o.format == ImageFormat::png) {
-            rgb8_ = {region_.width, region_.height,
-                     std::vector<std::uint8_t>(static_cast<std::size_t>(region_.width) *
-                                               region_.height * 3)};
-        } else {
-            floats_ = Image(region_.width, region_.height);
-        }
     }
 
     Expected<DistributedResult, DistributedError> run() {
-        const auto start = Clock::now();
-        start_ = start;
-        const int workers = std::max(
-            1,
-            std::min<int>(o_.parallel > 0 ? o_.parallel : 2 * static_cast<int>(o_.servers.size()),
-                          static_cast<int>(tiles_.size())));
+        start_ = Clock::now();
+        if (cancelled()) return Unexpected{DistributedError{false, false, "cancelled"}};
+        id_ = scene_id(text_);
+        result_.scene_id = id_;
+        auto info = prepare();
+        if (!info) return Unexpected{info.error()};
+        if (auto why = plan(*info)) return Unexpected{*why};
+        result_.upload_s += seconds_since(start_);
+        {
+            std::lock_guard lock(mutex_);
+            tiles_started_ = true;
+        }
+        const int workers = std::max(1, std::min<int>(slots(), static_cast<int>(tiles_.size())));
         deadlines_.assign(static_cast<std::size_t>(workers), Deadline{});
         std::thread watcher([this] { watch(); });
         std::vector<std::thread> pool;
@@ -142,13 +189,125 @@ class Scheduler {
         result_.image = o_.format == ImageFormat::png ? encode_png(rgb8_) : encode_pfm(floats_);
         result_.stitch_s += seconds_since(stitch_start);
         result_.tiles = static_cast<int>(tiles_.size());
-        result_.wall_s = seconds_since(start);
+        for (const ServerReport& r : result_.servers)
+            result_.build_s = std::max(result_.build_s, r.build_s);
+        result_.wall_s = seconds_since(start_);
         return std::move(result_);
     }
 
   private:
-    // A worker: takes the next tile, sends it to the least busy server it has not failed on,
-    // puts it back for another server on a retryable failure.
+    int slots() const {
+        return o_.parallel > 0 ? o_.parallel : 2 * static_cast<int>(o_.servers.size());
+    }
+
+    bool cancelled() const { return o_.cancel && o_.cancel->load(); }
+
+    // Asks every server at once for the scene and uploads it where it is missing. A server
+    // that cannot be reached rests and gets it later, when a tile goes there; with none
+    // reached, all are tried again, `retries` times. The servers must agree on the size.
+    Expected<SceneInfo, DistributedError> prepare() {
+        const std::size_t n = o_.servers.size();
+        std::vector<Attempt> failed(n);
+        std::vector<char> ok(n, 0);  // not vector<bool>: one thread writes each
+        for (int round = 0;; ++round) {
+            std::vector<std::thread> threads;
+            for (std::size_t s = 0; s < n; ++s) {
+                threads.emplace_back([&, s] {
+                    const auto client = make_client(o_.servers[s]);
+                    int generation = 0;
+                    bool kept = true;
+                    ok[s] = ensure(s, *client, failed[s], generation, kept) ? 1 : 0;
+                });
+            }
+            for (auto& t : threads)
+                t.join();
+            for (std::size_t s = 0; s < n; ++s) {
+                if (!ok[s] && failed[s].outcome == Attempt::Outcome::fatal) {
+                    return Unexpected{
+                        DistributedError{failed[s].invalid_scene, false,
+                                         "server " + o_.servers[s] + ": " + failed[s].why}};
+                }
+            }
+            if (std::find(ok.begin(), ok.end(), 1) != ok.end()) break;
+            if (round >= o_.retries) {
+                return Unexpected{DistributedError{
+                    false, false, "server " + o_.servers[0] + ": " + failed[0].why}};
+            }
+            // All resting: the same rests as a failed tile's, 0.5 s doubling to 2 s.
+            const auto until = Clock::now() + std::chrono::milliseconds(
+                                                  static_cast<int>(500 * std::min(4, 1 << round)));
+            while (Clock::now() < until) {
+                if (cancelled()) return Unexpected{DistributedError{false, false, "cancelled"}};
+                std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            }
+        }
+        std::optional<std::size_t> first;
+        for (std::size_t s = 0; s < n; ++s) {
+            if (!ok[s]) {
+                ++result_.servers[s].failures;
+                ++result_.retries;
+                if (failed[s].unreachable) rest(s);
+                result_.retry_log.push_back("scene on " + o_.servers[s] + ": " + failed[s].why +
+                                            " (trying again with its first tile)");
+                continue;
+            }
+            if (!first) {
+                first = s;
+            } else if (infos_[s].width != infos_[*first].width ||
+                       infos_[s].height != infos_[*first].height) {
+                return Unexpected{DistributedError{
+                    false, false,
+                    "the servers disagree on the scene's size: " + o_.servers[*first] + " says " +
+                        size_text(infos_[*first].width, infos_[*first].height) + ", " +
+                        o_.servers[s] + " says " + size_text(infos_[s].width, infos_[s].height)}};
+            }
+        }
+        return infos_[*first];
+    }
+
+    // The region, the tiles and the image to paste them into, once the size is known.
+    std::optional<DistributedError> plan(const SceneInfo& info) {
+        const int width = info.width, height = info.height;
+        size_[0] = width;
+        size_[1] = height;
+        result_.width = width;
+        result_.height = height;
+        region_ = Region{0, 0, width, height};
+        if (o_.choose_region) {
+            auto chosen = o_.choose_region(width, height);
+            if (!chosen) return DistributedError{false, true, chosen.error()};
+            region_ = chosen->value_or(region_);
+        } else if (o_.region) {
+            region_ = *o_.region;
+        }
+        if (!region_.fits_inside(width, height) || region_.width <= 0 || region_.height <= 0) {
+            return DistributedError{
+                false, true,
+                "region " + std::to_string(region_.x) + "," + std::to_string(region_.y) + "," +
+                    std::to_string(region_.width) + "," + std::to_string(region_.height) +
+                    " outside the " + size_text(width, height) + " image"};
+        }
+        result_.region = region_;
+        const SceneCost cost{region_.width, region_.height, info.samples, info.lights,
+                             info.triangles};
+        result_.tile_size = o_.tile_size > 0 ? o_.tile_size : auto_tile_size(cost, slots());
+        tiles_ = plan_tiles(region_, result_.tile_size);
+        for (std::size_t t = 0; t < tiles_.size(); ++t) {
+            pending_.push_back({t, 0, 0, std::vector<bool>(o_.servers.size(), false)});
+        }
+        if (o_.format == ImageFormat::png) {
+            rgb8_ = {region_.width, region_.height,
+                     std::vector<std::uint8_t>(static_cast<std::size_t>(region_.width) *
+                                               region_.height * 3)};
+        } else {
+            floats_ = Image(region_.width, region_.height);
+        }
+        return std::nullopt;
+    }
+
+    // A worker: takes the next tile, sends it to the least busy server it has not failed on
+    // (uploading the scene there first when that server lacks it), puts it back for another
+    // server on a retryable failure.
     void work(std::size_t worker) {
         std::map<std::size_t, std::unique_ptr<httplib::Client>> clients;  // kept: keep-alive
         for (;;) {
@@ -168,7 +327,7 @@ class Scheduler {
             }
             // Every server this tile may go to is resting after failures: wait for the first
             // to be tried again (with the cancel flag in view).
-            while (Clock::now() < not_before && !(o_.cancel && o_.cancel->load())) {
+            while (Clock::now() < not_before && !cancelled()) {
                 std::this_thread::sleep_for(std::chrono::milliseconds(20));
             }
             auto& client = clients[server];
@@ -178,7 +337,12 @@ class Scheduler {
                 deadlines_[worker] = {client.get(),
                                       Clock::now() + std::chrono::seconds(o_.timeout_s)};
             }
-            Attempt a = attempt(*client, tiles_[p.tile]);
+            Attempt a;
+            int generation = 0;
+            bool kept = true;
+            if (ensure(server, *client, a, generation, kept)) {
+                a = attempt(*client, tiles_[p.tile], kept, server);
+            }
             bool expired = false;
             {
                 std::lock_guard lock(mutex_);
@@ -201,6 +365,25 @@ class Scheduler {
             std::lock_guard lock(mutex_);
             --in_flight_[server];
             --active_;
+            result_.servers[server].request_bytes += a.sent;
+            if (a.outcome == Attempt::Outcome::upload) {
+                // The server forgot the scene (evicted, or another replica behind a balancer):
+                // upload it again, unless another worker has since the tile was sent.
+                ServerScene& sc = scenes_[server];
+                if (sc.known && sc.generation == generation) {
+                    sc.known = false;
+                    sc.missing = true;
+                }
+                if (p.uploads < kFreeUploadsPerTile) {
+                    ++p.uploads;
+                    pending_.push_front(std::move(p));
+                    ready_.notify_all();
+                    continue;
+                }
+                a.outcome = Attempt::Outcome::retry;
+                a.why = "the server forgot the scene again after " +
+                        std::to_string(kFreeUploadsPerTile) + " uploads";
+            }
             if (a.outcome == Attempt::Outcome::done) {
                 backoff_[server] = 0;
                 down_until_[server] = Clock::time_point{};
@@ -218,15 +401,7 @@ class Scheduler {
                 }
             } else {
                 ++result_.servers[server].failures;
-                if (a.unreachable) {
-                    // Rest a server that did not answer: 0.5 s, doubling to 2 s, so that a dead
-                    // one is tried now and then rather than given every tile.
-                    backoff_[server] =
-                        std::min(2.0, backoff_[server] > 0 ? 2 * backoff_[server] : 0.5);
-                    down_until_[server] =
-                        Clock::now() +
-                        std::chrono::milliseconds(static_cast<int>(1000 * backoff_[server]));
-                }
+                if (a.unreachable) rest(server);
                 const Region& r = tiles_[p.tile];
                 const std::string what = "tile " + std::to_string(r.x) + "," + std::to_string(r.y) +
                                          "," + std::to_string(r.width) + "," +
@@ -239,13 +414,199 @@ class Scheduler {
                     result_.retry_log.push_back(what + " (retrying)");
                     pending_.push_front(std::move(p));  // first: a failing tile settles soon
                 } else if (!error_) {
-                    error_ = DistributedError{a.invalid_scene,
+                    error_ = DistributedError{a.invalid_scene, false,
                                               a.outcome == Attempt::Outcome::retry
                                                   ? what + " (no retries left)"
                                                   : "server " + o_.servers[server] + ": " + a.why};
                 }
             }
             ready_.notify_all();
+        }
+    }
+
+    // Rests a server that did not answer: 0.5 s, doubling to 2 s, so that a dead one is tried
+    // now and then rather than given every tile. Under mutex_ once tiles have started.
+    void rest(std::size_t server) {
+        backoff_[server] = std::min(2.0, backoff_[server] > 0 ? 2 * backoff_[server] : 0.5);
+        down_until_[server] =
+            Clock::now() + std::chrono::milliseconds(static_cast<int>(1000 * backoff_[server]));
+    }
+
+    // Makes sure `server` has the scene: asks it (GET /v1/scenes/{id}) unless a tile has just
+    // found it missing, and uploads (PUT) where it lacks it. One upload at a time a server:
+    // the workers that find it missing together wait here for the first one's upload.
+    bool ensure(std::size_t server, httplib::Client& client, Attempt& failed, int& generation,
+                bool& kept) {
+        std::lock_guard upload(upload_locks_[server]);
+        bool ask = true;
+        {
+            std::lock_guard lock(mutex_);
+            if (scenes_[server].known) {
+                generation = scenes_[server].generation;
+                kept = scenes_[server].kept;
+                return true;
+            }
+            ask = !scenes_[server].missing;
+        }
+        const auto start = Clock::now();
+        const std::string path = "/v1/scenes/" + id_;
+        std::optional<SceneInfo> info;
+        if (ask) {
+            const SmallAnswer a = exchange(client, server, "GET", path, false);
+            if (!answered(a, failed)) return false;
+            if (a.status == 200) {
+                info = scene_answer(a, server, failed);
+                if (!info) return false;
+            } else if (a.status != 404) {
+                classify_refusal(a.status, a.body, failed);
+                return false;
+            }
+        }
+        if (!info) {
+            const SmallAnswer a = exchange(client, server, "PUT", path, true);
+            if (!answered(a, failed)) return false;
+            if (a.status != 200 && a.status != 201) {
+                classify_refusal(a.status, a.body, failed);
+                if (error_code(a.body) == "scene_hash_mismatch") {
+                    failed.invalid_scene = false;
+                    failed.why = "the server's SHA-256 of the scene is not ours (" + failed.why +
+                                 "): is something between us changing the bytes?";
+                }
+                return false;
+            }
+            info = scene_answer(a, server, failed);
+            if (!info) return false;
+            std::lock_guard lock(mutex_);
+            ++result_.servers[server].uploads;
+            if (a.status == 201) result_.servers[server].build_s += info->build_ms / 1000;
+        }
+        std::lock_guard lock(mutex_);
+        if (tiles_started_ && (info->width != size_[0] || info->height != size_[1])) {
+            failed = Attempt{};
+            failed.why = "it now says the scene is " + size_text(info->width, info->height) +
+                         ", not the " + size_text(size_[0], size_[1]) + " the servers said first";
+            return false;
+        }
+        if (tiles_started_) result_.upload_s += seconds_since(start);
+        ServerScene& sc = scenes_[server];
+        sc.known = true;
+        sc.missing = false;
+        sc.kept = info->kept;
+        ++sc.generation;
+        infos_[server] = *info;
+        generation = sc.generation;
+        kept = sc.kept;
+        return true;
+    }
+
+    // The scene as the request's body, streamed from the text itself: a copy of tens of MB
+    // (its pages faulted in) costs more than sending it.
+    void attach_scene(httplib::Request& req) const {
+        req.content_length_ = text_.size();
+        req.content_provider_ = [this](std::size_t offset, std::size_t length,
+                                       httplib::DataSink& sink) {
+            return sink.write(text_.data() + offset, std::min<std::size_t>(length, 1 << 20));
+        };
+        req.set_header("Content-Type", content_type_);
+    }
+
+    // A GET or PUT of the scene, its answer kept up to kMaxErrorBytes.
+    SmallAnswer exchange(httplib::Client& client, std::size_t server, const char* method,
+                         const std::string& path, bool with_scene) {
+        SmallAnswer a;
+        httplib::Request req;
+        req.method = method;
+        req.path = path;
+        if (with_scene) attach_scene(req);
+        bool too_long = false;
+        req.response_handler = [&](const httplib::Response& res) {
+            a.status = res.status;
+            a.version = res.get_header_value("X-Tessera-Version");
+            a.build = res.get_header_value("X-Tessera-Build");
+            return true;
+        };
+        req.content_receiver = [&](const char* data, std::size_t n, std::uint64_t, std::uint64_t) {
+            if (a.body.size() + n > kMaxErrorBytes) {
+                too_long = true;
+                return false;
+            }
+            a.body.append(data, n);
+            return true;
+        };
+        const std::uint64_t bytes = request_bytes(req, o_.servers[server]);
+        {
+            std::lock_guard lock(mutex_);
+            (with_scene ? result_.servers[server].upload_bytes
+                        : result_.servers[server].request_bytes) += bytes;
+        }
+        const auto res = client.send(req);
+        if (too_long) {
+            a.status = 0;
+            a.body = "an answer of more than " + std::to_string(kMaxErrorBytes) +
+                     " bytes, which the scene's JSON is not";
+        } else if (!res) {
+            a.error = res.error();
+        }
+        return a;
+    }
+
+    // Whether the request got an answer; what to do when not.
+    static bool answered(const SmallAnswer& a, Attempt& failed) {
+        failed = Attempt{};
+        if (a.error) {
+            failed.outcome = Attempt::Outcome::retry;
+            failed.unreachable = true;
+            failed.why = describe(*a.error);
+            return false;
+        }
+        if (a.status == 0) {
+            failed.outcome = Attempt::Outcome::retry;
+            failed.why = a.body;
+            return false;
+        }
+        return true;
+    }
+
+    // The scene's JSON from a 200 or 201, from the build this render stitches.
+    std::optional<SceneInfo> scene_answer(const SmallAnswer& a, std::size_t server,
+                                          Attempt& failed) {
+        if (auto why = builds_.record(o_.servers[server], a.version, a.build)) {
+            failed.outcome = Attempt::Outcome::fatal;
+            failed.why = *why;
+            return std::nullopt;
+        }
+        auto info = parse_scene_info(a.body);
+        if (!info || info->id != id_) {
+            failed.outcome = Attempt::Outcome::retry;
+            failed.why = "an answer that is not this scene's JSON";
+            return std::nullopt;
+        }
+        std::lock_guard lock(mutex_);
+        if (result_.servers[server].version.empty() && result_.servers[server].build.empty()) {
+            result_.servers[server].version = a.version;
+            result_.servers[server].build = a.build;
+        }
+        return info;
+    }
+
+    // What a refusal (neither 200 nor 201) means: a wrong or missing token, a busy or broken
+    // server (another may do it), or a refusal of the scene or request, which every server
+    // would give.
+    void classify_refusal(int status, const std::string& body, Attempt& a) const {
+        a.why = error_message(status, body);
+        if (status == 401) {
+            // Not retried: the servers of one render share their tokens.
+            a.outcome = Attempt::Outcome::fatal;
+            a.why = o_.token.empty()
+                        ? "401: the server needs a token (--token, or TESSERA_TOKEN)"
+                        : "401: the server refused the token (--token, or TESSERA_TOKEN)";
+            return;
+        }
+        const bool retryable = status == 408 || status == 429 || status >= 500;
+        a.outcome = retryable ? Attempt::Outcome::retry : Attempt::Outcome::fatal;
+        a.invalid_scene = status == 400 || status == 422;
+        if (status == 404 || status == 405) {
+            a.why += " (does this server keep scenes, PUT /v1/scenes/{id}?)";
         }
     }
 
@@ -267,7 +628,7 @@ class Scheduler {
 
     bool finished_locked() const {
         const bool cancelled = o_.cancel && o_.cancel->load();
-        if (cancelled && !error_) error_ = DistributedError{false, "cancelled"};
+        if (cancelled && !error_) error_ = DistributedError{false, false, "cancelled"};
         return error_.has_value() || (pending_.empty() && active_ == 0);
     }
 
@@ -303,16 +664,18 @@ class Scheduler {
         return c;
     }
 
-    Attempt attempt(httplib::Client& client, const Region& r) {
+    // One tile's request: by the scene's id with an empty body where the server keeps the
+    // scene, else with the scene as its body.
+    Attempt attempt(httplib::Client& client, const Region& r, bool kept, std::size_t server) {
         Attempt a;
         httplib::Request req;
         req.method = "POST";
-        req.path = std::string("/v1/render?format=") +
-                   (o_.format == ImageFormat::png ? "png" : "pfm") +
+        req.path = std::string("/v1/render?") + (kept ? "scene=" + id_ + "&" : "") +
+                   "format=" + (o_.format == ImageFormat::png ? "png" : "pfm") +
                    "&region=" + std::to_string(r.x) + "," + std::to_string(r.y) + "," +
                    std::to_string(r.width) + "," + std::to_string(r.height);
-        req.body = std::string(text_);
-        req.set_header("Content-Type", content_type_);
+        if (!kept) attach_scene(req);
+        std::string version, build;
         // The body is kept only up to what the answer can be: a tile's file, or an error's
         // JSON. Counted as it arrives and after any Content-Encoding is undone, so that
         // neither a long body nor a small gzip bomb is held in memory.
@@ -331,6 +694,8 @@ class Scheduler {
                           " bytes, more than the tile can be (" + std::to_string(limit) + ")";
                 return false;
             }
+            version = res.get_header_value("X-Tessera-Version");
+            build = res.get_header_value("X-Tessera-Build");
             a.trace_s = header_ms(res, "X-Render-Ms");
             a.encode_s = header_ms(res, "X-Encode-Ms");
             a.rays = std::strtoull(res.get_header_value("X-Rays").c_str(), nullptr, 10);
@@ -346,11 +711,14 @@ class Scheduler {
             a.body.append(data, n);
             return true;
         };
+        const std::uint64_t sent = request_bytes(req, o_.servers[server]);
         const auto start = Clock::now();
         const auto res = client.send(req);
         a.request_s = seconds_since(start);
+        a.sent = sent;
         if (!refused.empty()) {
             a = Attempt{};
+            a.sent = sent;
             a.outcome = Attempt::Outcome::retry;
             a.why = refused;
             return a;
@@ -362,23 +730,20 @@ class Scheduler {
             return a;
         }
         if (status == 200) {
+            if (auto why = builds_.record(o_.servers[server], version, build)) {
+                a.outcome = Attempt::Outcome::fatal;
+                a.why = *why;
+                return a;
+            }
             a.outcome = Attempt::Outcome::done;
             return a;
         }
-        a.why = error_message(status, a.body);
-        if (status == 401) {
-            // Not retried: the servers of one render share their tokens.
-            a.outcome = Attempt::Outcome::fatal;
-            a.why = o_.token.empty()
-                        ? "401: the server needs a token (--token, or TESSERA_TOKEN)"
-                        : "401: the server refused the token (--token, or TESSERA_TOKEN)";
+        if (kept && status == 404 && error_code(a.body) == "scene_not_found") {
+            a.outcome = Attempt::Outcome::upload;
+            a.why = "scene_not_found";
             return a;
         }
-        // Busy, draining, broken or gone: another server may do it. A refusal of the scene
-        // or of the request would be refused everywhere.
-        const bool retryable = status == 408 || status == 429 || status >= 500;
-        a.outcome = retryable ? Attempt::Outcome::retry : Attempt::Outcome::fatal;
-        a.invalid_scene = status == 400 || status == 422;
+        classify_refusal(status, a.body, a);
         return a;
     }
 
@@ -414,7 +779,10 @@ class Scheduler {
 
     std::string_view text_;
     const DistributedOptions& o_;
+    BuildCheck builds_;
+    std::string id_;
     Region region_;
+    int size_[2] = {0, 0};  // the image's, as the servers said
     std::vector<Region> tiles_;
     std::string content_type_;
     Rgb8Image rgb8_;
@@ -426,6 +794,10 @@ class Scheduler {
     std::vector<int> in_flight_;
     std::vector<Clock::time_point> down_until_;  // per server: resting until then
     std::vector<double> backoff_;                // per server: the last rest, seconds
+    std::vector<ServerScene> scenes_;            // per server
+    std::map<std::size_t, SceneInfo> infos_;     // per server: its last answer of the scene
+    std::vector<std::mutex> upload_locks_;       // per server: one upload at a time
+    bool tiles_started_ = false;
     int active_ = 0, done_ = 0;
     mutable std::optional<DistributedError> error_;
     std::vector<Deadline> deadlines_;  // per worker
@@ -437,13 +809,11 @@ class Scheduler {
 }  // namespace
 
 Expected<DistributedResult, DistributedError> render_distributed(
-    std::string_view scene_text, const Scene& scene, const DistributedOptions& options) {
-    if (options.servers.empty()) return Unexpected{DistributedError{false, "no server given"}};
-    const Region whole{0, 0, scene.image.width, scene.image.height};
-    if (options.region && !options.region->fits_inside(whole.width, whole.height)) {
-        return Unexpected{DistributedError{false, "region outside the image"}};
+    std::string_view scene_text, const DistributedOptions& options) {
+    if (options.servers.empty()) {
+        return Unexpected{DistributedError{false, false, "no server given"}};
     }
-    return Scheduler(scene_text, scene, options).run();
+    return Scheduler(scene_text, options).run();
 }
 
 }  // namespace tessera::client

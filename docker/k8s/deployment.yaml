@@ -44,10 +44,14 @@ spec:
             - {name: TESSERA_MAX_CONCURRENT, value: "1"}
             - {name: TESSERA_THREADS, value: "2"}
             - {name: TESSERA_DRAIN_TIMEOUT_S, value: "45"}
+            # Built scenes kept for their next tiles: half the memory limit, the rest for the
+            # render's image and a scene being uploaded.
+            - {name: TESSERA_SCENE_CACHE_MB, value: "1024"}
             - {name: TESSERA_TOKEN_FILE, value: /run/secrets/tessera/tokens}
           resources:
             # Tracing is CPU-bound and holds the scene and one image; 1 GiB fits a 10 M-triangle
-            # scene (about 60 bytes a triangle) and a 16 M-pixel float image.
+            # scene (about 60 bytes a triangle) and a 16 M-pixel float image; the limit leaves
+            # room for the kept scenes (TESSERA_SCENE_CACHE_MB).
             requests: {cpu: "2", memory: 1Gi}
             limits: {cpu: "2", memory: 2Gi}
           readinessProbe:

@@ -344,6 +344,7 @@ class H(http.server.BaseHTTPRequestHandler):
         self.send_header("Content-Length", str(len(body)))
         self.end_headers()
         self.wfile.write(body)
+    do_GET = do_PUT = do_POST  # the scene's GET comes first
     def log_message(self, *a): pass
 s = http.server.HTTPServer(("127.0.0.1", 0), H)
 print(s.server_address[1], flush=True)
@@ -494,5 +495,93 @@ run 2 render "$MINIMAL" -o "$T/x.png" --quiet --quiet
 stderr_has "--quiet given twice"
 run 0 render --help
 grep -q -- "--quiet" "$T/stdout" || fail "render --help does not list --quiet"
+
+check "--tile auto and --allow-mixed-builds: taken, shown in --help, refused where they do not apply"
+run 0 render "$MINIMAL" -o "$T/auto.png" --tile auto --threads 2
+cmp -s "$T/auto.png" "$T/out/minimal.png" || fail "--tile auto here differs from the default render"
+run 2 render "$MINIMAL" -o "$T/x.png" --allow-mixed-builds
+stderr_has "--allow-mixed-builds applies to a render over servers (--server)"
+run 2 render "$MINIMAL" -o "$T/x.png" --server http://127.0.0.1:9 --allow-mixed-builds --allow-mixed-builds
+stderr_has "--allow-mixed-builds given twice"
+run 2 render "$MINIMAL" -o "$T/x.png" --server http://127.0.0.1:9 --tile big
+stderr_has "--tile"
+run 0 render --help
+grep -q -- "--tile auto|N" "$T/stdout" || fail "render --help does not show --tile auto|N"
+grep -q -- "--allow-mixed-builds" "$T/stdout" || fail "render --help does not list --allow-mixed-builds"
+
+if [[ -n "${TESSERA_SERVER:-}" ]]; then
+    check "over a real server: the scene uploaded once, tiles by id, the local bytes; its size bounds --region"
+    "$TESSERA_SERVER" --port 0 --threads 1 >"$T/server.out" 2>"$T/server.err" &
+    SERVER_PID=$!
+    for _ in $(seq 100); do grep -q "listening on" "$T/server.out" && break; sleep 0.1; done
+    SERVER_URL="$(grep -o 'http://[0-9.:]*[0-9]' "$T/server.out" | head -1)"
+    [[ -n "$SERVER_URL" ]] || fail "tessera-server did not start: $(cat "$T/server.err")"
+    run 0 render "$WHITTED" -o "$T/local.png" --threads 2
+    run 0 render "$WHITTED" -o "$T/remote.png" --server "$SERVER_URL" --stats
+    cmp -s "$T/local.png" "$T/remote.png" || fail "the render over a server differs from the local one"
+    python3 - "$T/stderr" "$(stat -c %s "$WHITTED")" <<'EOF' || fail "--stats over a server is wrong: $(cat "$T/stderr")"
+import json, sys
+stats = json.loads(open(sys.argv[1]).read().splitlines()[-1])
+size = int(sys.argv[2])
+for k in ["upload_s", "build_s", "trace_s", "transfer_s", "stitch_s", "tile", "servers"]:
+    assert k in stats, k
+(s,) = stats["servers"]
+assert s["uploads"] == 1, s
+assert size <= s["upload_bytes"] <= size + 500, s
+assert s["request_bytes"] <= 400 * (s["tiles"] + 1), s
+EOF
+    check "the second render over the same server uploads nothing"
+    run 0 render "$WHITTED" -o "$T/remote2.png" --server "$SERVER_URL" --stats
+    grep -q '"uploads":0' "$T/stderr" || fail "uploaded again: $(cat "$T/stderr")"
+    run 2 render "$WHITTED" -o "$T/x.png" --server "$SERVER_URL" --region 600,0,100,10
+    stderr_has "--region 600,0,100,10: outside the 640x480 image"
+    check "a batch tile over a server: its description from the server's size"
+    run 0 render "$WHITTED" --tiles 3 --index 1 -o "$T/btile.png" --server "$SERVER_URL"
+    grep -q '"width": *640' "$T/btile.png.json" || fail "the tile's description: $(cat "$T/btile.png.json")"
+
+    check "a replica of another build is refused, named (exit 1); --allow-mixed-builds stitches"
+    # Forwards everything to the real server, saying another build.
+    python3 - "$SERVER_URL" >"$T/mixport" <<'PY' &
+import http.server, sys, urllib.request, urllib.error
+class H(http.server.BaseHTTPRequestHandler):
+    protocol_version = "HTTP/1.1"
+    def forward(self):
+        n = int(self.headers.get("Content-Length", 0))
+        body = self.rfile.read(n) if n else None
+        req = urllib.request.Request(sys.argv[1] + self.path, data=body, method=self.command)
+        if self.headers.get("Content-Type"):
+            req.add_header("Content-Type", self.headers["Content-Type"])
+        try:
+            r = urllib.request.urlopen(req)
+        except urllib.error.HTTPError as e:
+            r = e
+        data = r.read()
+        self.send_response(r.status)
+        for k, v in r.headers.items():
+            if k.lower() not in ("content-length", "x-tessera-build", "connection", "date", "server"):
+                self.send_header(k, v)
+        self.send_header("X-Tessera-Build", "some-other-build")
+        self.send_header("Content-Length", str(len(data)))
+        self.end_headers()
+        self.wfile.write(data)
+    do_GET = do_PUT = do_POST = forward
+    def log_message(self, *a): pass
+s = http.server.ThreadingHTTPServer(("127.0.0.1", 0), H)
+print(s.server_address[1], flush=True)
+s.serve_forever()
+PY
+    MIX_PID=$!
+    for _ in $(seq 50); do [[ -s "$T/mixport" ]] && break; sleep 0.1; done
+    MIX_URL="http://127.0.0.1:$(cat "$T/mixport")"
+    run 1 render "$WHITTED" -o "$T/x.png" --server "$SERVER_URL" --server "$MIX_URL"
+    stderr_has "servers of different builds"
+    stderr_has "$MIX_URL (version"
+    stderr_has "build some-other-build"
+    stderr_has "--allow-mixed-builds"
+    [[ ! -e "$T/x.png" ]] || fail "a refused render wrote x.png"
+    run 0 render "$WHITTED" -o "$T/mixed.png" --server "$SERVER_URL" --server "$MIX_URL" --allow-mixed-builds
+    cmp -s "$T/local.png" "$T/mixed.png" || fail "the mixed render differs from the local one"
+    kill "$MIX_PID" "$SERVER_PID"
+fi
 
 echo "PASS: all cli checks"

@@ -9,6 +9,7 @@
 
 #include "http_api.h"
 #include "tessera/client/distributed.h"
+#include "tessera/client/scene_id.h"
 #include "tessera/image_io.h"
 #include "tessera/render.h"
 #include "tessera/scene_json.h"
@@ -56,16 +57,36 @@ class LocalServer {
         url_ = "http://127.0.0.1:" + std::to_string(port ? *port : 0);
     }
     const std::string& url() const { return url_; }
+    void kill() { api_.reset(); }
 
   private:
     std::unique_ptr<server::HttpApi> api_;
     std::string url_;
 };
 
-// A server that answers 503 to its first `failures` requests, then proxies to `good`.
+// A server that answers 503 to its first `failures` tile requests, then proxies them to
+// `good`; it proxies the scene's GET and PUT at once.
 class FlakyServer {
   public:
     FlakyServer(std::string good, int failures) : good_(std::move(good)), left_(failures) {
+        auto forward = [](const httplib::Result& r, httplib::Response& res) {
+            res.status = r ? r->status : 502;
+            if (!r) return;
+            for (const auto& [k, v] : r->headers) {
+                if (k.starts_with("X-")) res.set_header(k, v);
+            }
+            res.set_content(r->body, r->get_header_value("Content-Type"));
+        };
+        server_.Get(R"(/v1/scenes/(.+))",
+                    [this, forward](const httplib::Request& req, httplib::Response& res) {
+                        httplib::Client c(good_);
+                        forward(c.Get(req.path.c_str()), res);
+                    });
+        server_.Put(R"(/v1/scenes/(.+))",
+                    [this, forward](const httplib::Request& req, httplib::Response& res) {
+                        httplib::Client c(good_);
+                        forward(c.Put(req.path.c_str(), req.body, "application/json"), res);
+                    });
         server_.Post("/v1/render", [this](const httplib::Request& req, httplib::Response& res) {
             if (left_.fetch_sub(1) > 0) {
                 res.status = 503;
@@ -119,7 +140,7 @@ TEST(Distributed, TwoServersGiveTheLocalBytes) {
             ++progress_calls;
             EXPECT_LE(p.tiles_done, p.tiles_total);
         };
-        const auto r = render_distributed(kScene, scene(), o);
+        const auto r = render_distributed(kScene, o);
         ASSERT_TRUE(r.has_value()) << r.error().message;
         EXPECT_EQ(r->image, local(format));
         EXPECT_EQ(r->tiles, 5 * 4);
@@ -129,7 +150,61 @@ TEST(Distributed, TwoServersGiveTheLocalBytes) {
         EXPECT_GT(r->servers[1].tiles, 0);
         EXPECT_EQ(r->retries, 0);
         EXPECT_GT(r->rays, 0u);
+        // The scene went up once a server, for the first format; the second found it there.
+        for (const ServerReport& s : r->servers) {
+            EXPECT_EQ(s.uploads, format == ImageFormat::png ? 1 : 0) << s.url;
+            EXPECT_FALSE(s.build.empty());
+        }
     }
+}
+
+TEST(Distributed, ASceneForgottenMidRenderIsUploadedAgain) {
+    LocalServer a;
+    DistributedOptions o;
+    o.servers = {a.url()};
+    o.tile_size = 16;
+    o.parallel = 2;
+    o.retries = 0;  // the 404 must not count as a failed attempt
+    std::atomic<bool> deleted{false};
+    // After the third tile, the server forgets the scene, as an eviction would.
+    o.on_progress = [&](const DistributedProgress& p) {
+        if (p.tiles_done == 3 && !deleted.exchange(true)) {
+            httplib::Client c(a.url());
+            const auto r = c.Delete("/v1/scenes/" + scene_id(kScene));
+            EXPECT_TRUE(r && r->status / 100 == 2) << (r ? r->status : 0);
+        }
+    };
+    const auto r = render_distributed(kScene, o);
+    ASSERT_TRUE(r.has_value()) << r.error().message;
+    EXPECT_TRUE(deleted);
+    EXPECT_EQ(r->image, local(ImageFormat::png));
+    EXPECT_EQ(r->servers[0].uploads, 2);
+    EXPECT_EQ(r->retries, 0);
+}
+
+TEST(Distributed, AServerKilledMidRenderLeavesItsTilesToTheOther) {
+    LocalServer a, b;
+    DistributedOptions o;
+    o.servers = {a.url(), b.url()};
+    o.tile_size = 12;
+    std::atomic<bool> kill{false};
+    o.on_progress = [&](const DistributedProgress& p) {
+        if (p.tiles_done == 4) kill = true;
+    };
+    // Killed from a thread of its own: the progress callback runs under the client's lock,
+    // and a server's end waits for the answers in flight.
+    std::thread killer([&] {
+        while (!kill)
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        b.kill();
+    });
+    const auto r = render_distributed(kScene, o);
+    kill = true;
+    killer.join();
+    ASSERT_TRUE(r.has_value()) << r.error().message;
+    EXPECT_EQ(r->image, local(ImageFormat::png));
+    EXPECT_EQ(r->servers[0].tiles + r->servers[1].tiles, r->tiles);
+    EXPECT_LT(r->servers[1].tiles, r->tiles);
 }
 
 TEST(Distributed, ARegionGivesTheLocalRegionsBytes) {
@@ -138,7 +213,7 @@ TEST(Distributed, ARegionGivesTheLocalRegionsBytes) {
     o.servers = {a.url()};
     o.tile_size = 16;
     o.region = Region{10, 7, 53, 41};
-    const auto r = render_distributed(kScene, scene(), o);
+    const auto r = render_distributed(kScene, o);
     ASSERT_TRUE(r.has_value()) << r.error().message;
     EXPECT_EQ(r->image, local(ImageFormat::png, o.region));
 }
@@ -150,7 +225,7 @@ TEST(Distributed, FailedTilesAreRetriedElsewhereAndReported) {
     o.servers = {flaky.url(), good.url(), "http://127.0.0.1:9"};  // 9: nothing listens
     o.tile_size = 24;
     o.retries = 3;
-    const auto r = render_distributed(kScene, scene(), o);
+    const auto r = render_distributed(kScene, o);
     ASSERT_TRUE(r.has_value()) << r.error().message;
     EXPECT_EQ(r->image, local(ImageFormat::png));
     EXPECT_GT(r->retries, 0);
@@ -162,11 +237,10 @@ TEST(Distributed, FailedTilesAreRetriedElsewhereAndReported) {
 TEST(Distributed, AnInvalidSceneIsTheServersMessage) {
     LocalServer a;
     const char* bad = R"({"objects": [{"type": "sphere", "center": [0, 0, 0], "radius": -1}]})";
-    // Parsed here with a radius the renderer accepts, so that the server is the one to refuse.
-    Scene s = scene();
+    // Not parsed here: the server refuses it at its upload.
     DistributedOptions o;
     o.servers = {a.url()};
-    const auto r = render_distributed(bad, s, o);
+    const auto r = render_distributed(bad, o);
     ASSERT_FALSE(r.has_value());
     EXPECT_TRUE(r.error().invalid_scene);
     EXPECT_NE(r.error().message.find("/objects/0/radius: must be greater than 0"),
@@ -178,7 +252,7 @@ TEST(Distributed, NoServerAnsweringIsAClearFailure) {
     DistributedOptions o;
     o.servers = {"http://127.0.0.1:9"};
     o.retries = 1;
-    const auto r = render_distributed(kScene, scene(), o);
+    const auto r = render_distributed(kScene, o);
     ASSERT_FALSE(r.has_value());
     EXPECT_FALSE(r.error().invalid_scene);
     EXPECT_NE(r.error().message.find("http://127.0.0.1:9: cannot connect"), std::string::npos)
@@ -191,7 +265,7 @@ TEST(Distributed, CancelStopsIt) {
     DistributedOptions o;
     o.servers = {a.url()};
     o.cancel = &cancel;
-    const auto r = render_distributed(kScene, scene(), o);
+    const auto r = render_distributed(kScene, o);
     ASSERT_FALSE(r.has_value());
     EXPECT_EQ(r.error().message, "cancelled");
 }

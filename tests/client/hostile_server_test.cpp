@@ -41,15 +41,28 @@ std::string render_region(const Region& region) {
     return {bytes.begin(), bytes.end()};
 }
 
-// An httplib server on a free loopback port whose POST /v1/render is `handler`. `stopping`
+// An httplib server on a free loopback port whose POST /v1/render is `handler`, and which
+// says it keeps every scene (GET /v1/scenes/{id}: the 16x16 scene's JSON). `gate`, when
+// given, sees every request first and answers it itself when it returns false. `stopping`
 // turns true when the server goes, for handlers that would otherwise keep sending.
 class FakeServer {
   public:
     using Handler = std::function<void(const httplib::Request&, httplib::Response&,
                                        const std::atomic<bool>& stopping)>;
-    explicit FakeServer(Handler handler) : handler_(std::move(handler)) {
+    using Gate = std::function<bool(const httplib::Request&, httplib::Response&)>;
+    explicit FakeServer(Handler handler, Gate gate = {})
+        : handler_(std::move(handler)), gate_(std::move(gate)) {
+        server_.Get(R"(/v1/scenes/([0-9a-f]+))",
+                    [this](const httplib::Request& req, httplib::Response& res) {
+                        ++requests_;
+                        if (gate_ && !gate_(req, res)) return;
+                        res.set_content(R"({"id": ")" + std::string(req.matches[1]) +
+                                            R"(", "width": 16, "height": 16, "kept": true})",
+                                        "application/json");
+                    });
         server_.Post("/v1/render", [this](const httplib::Request& req, httplib::Response& res) {
             ++requests_;
+            if (gate_ && !gate_(req, res)) return;
             handler_(req, res, stopping_);
         });
         port_ = server_.bind_to_any_port("127.0.0.1");
@@ -65,6 +78,7 @@ class FakeServer {
 
   private:
     Handler handler_;
+    Gate gate_;
     std::atomic<bool> stopping_{false};
     std::atomic<int> requests_{0};
     httplib::Server server_;
@@ -147,7 +161,7 @@ TEST(HostileServer, AGzipBombIsCutOffAtTheTilesSize) {
         res.set_content(bomb, "image/png");
     });
     const auto start = std::chrono::steady_clock::now();
-    const auto r = render_distributed(kScene, scene(), one_tile(bad.url()));
+    const auto r = render_distributed(kScene, one_tile(bad.url()));
     ASSERT_FALSE(r.has_value());
     EXPECT_NE(r.error().message.find("(after decompression), more than the tile can be"),
               std::string::npos)
@@ -160,7 +174,7 @@ TEST(HostileServer, AnAnswerLongerThanTheTileIsRefusedByItsLength) {
     FakeServer bad([](const httplib::Request&, httplib::Response& res, const std::atomic<bool>&) {
         res.set_content(std::string(std::size_t{8} << 20, 'x'), "image/png");
     });
-    const auto r = render_distributed(kScene, scene(), one_tile(bad.url()));
+    const auto r = render_distributed(kScene, one_tile(bad.url()));
     ASSERT_FALSE(r.has_value());
     EXPECT_NE(r.error().message.find("an answer of 8388608 bytes, more than the tile can be"),
               std::string::npos)
@@ -171,7 +185,7 @@ TEST(HostileServer, APngClaimingAHugeSizeIsRefusedBeforeDecoding) {
     FakeServer bad([](const httplib::Request&, httplib::Response& res, const std::atomic<bool>&) {
         res.set_content(png_claiming_2_to_the_28_pixels(), "image/png");
     });
-    const auto r = render_distributed(kScene, scene(), one_tile(bad.url()));
+    const auto r = render_distributed(kScene, one_tile(bad.url()));
     ASSERT_FALSE(r.has_value());
     EXPECT_NE(r.error().message.find("a PNG of 16384x16384 pixels, not the 16x16 asked for"),
               std::string::npos)
@@ -192,7 +206,7 @@ TEST(HostileServer, ADrippingBodyIsDroppedAtTheDeadline) {
     DistributedOptions o = one_tile(slow.url());
     o.timeout_s = 1;
     const auto start = std::chrono::steady_clock::now();
-    const auto r = render_distributed(kScene, scene(), o);
+    const auto r = render_distributed(kScene, o);
     const auto took = std::chrono::steady_clock::now() - start;
     ASSERT_FALSE(r.has_value());
     EXPECT_NE(r.error().message.find("no whole answer within 1 s"), std::string::npos)
@@ -207,7 +221,7 @@ TEST(HostileServer, EscapesInAnErrorMessageArePrintedAsText) {
             R"({"error": {"code": "invalid_scene", "message": "\u001b]0;owned\u0007\u001b[2J\u009b31mred\nfake line"}})",
             "application/json");
     });
-    const auto r = render_distributed(kScene, scene(), one_tile(bad.url()));
+    const auto r = render_distributed(kScene, one_tile(bad.url()));
     ASSERT_FALSE(r.has_value());
     const std::string& m = r.error().message;
     for (const unsigned char c : m) {
@@ -217,57 +231,61 @@ TEST(HostileServer, EscapesInAnErrorMessageArePrintedAsText) {
         << m;
 }
 
-// A server that wants "Authorization: Bearer right-token" and renders the tiles itself.
-FakeServer::Handler needs_token(std::atomic<int>& authorized) {
-    return [&authorized](const httplib::Request& req, httplib::Response& res,
-                         const std::atomic<bool>&) {
+// A server that wants "Authorization: Bearer right-token" on every request, and renders the
+// tiles itself.
+FakeServer::Gate needs_token(std::atomic<int>& authorized) {
+    return [&authorized](const httplib::Request& req, httplib::Response& res) {
         if (req.get_header_value("Authorization") != "Bearer right-token") {
             res.status = 401;
             res.set_header("WWW-Authenticate", "Bearer");
             res.set_content(
                 R"({"error": {"code": "unauthorized", "message": "a token is needed"}})",
                 "application/json");
-            return;
+            return false;
         }
         ++authorized;
-        res.set_content(render_region(parse_region(req.get_param_value("region")).value()),
-                        "image/png");
+        return true;
     };
+}
+
+void renders_tiles(const httplib::Request& req, httplib::Response& res, const std::atomic<bool>&) {
+    res.set_content(render_region(parse_region(req.get_param_value("region")).value()),
+                    "image/png");
 }
 
 TEST(ServerToken, IsSentOnEveryRequest) {
     std::atomic<int> authorized{0};
-    FakeServer server(needs_token(authorized));
+    FakeServer server(renders_tiles, needs_token(authorized));
     DistributedOptions o;
     o.servers = {server.url()};
     o.tile_size = 8;
     o.token = "right-token";
-    const auto r = render_distributed(kScene, scene(), o);
+    const auto r = render_distributed(kScene, o);
     ASSERT_TRUE(r.has_value()) << r.error().message;
-    EXPECT_EQ(authorized, 4);
-    EXPECT_EQ(server.requests(), 4);
+    EXPECT_EQ(authorized, 5);  // the scene's GET, and four tiles
+    EXPECT_EQ(server.requests(), 5);
     EXPECT_EQ(std::string(r->image.begin(), r->image.end()), render_region({0, 0, 16, 16}));
 }
 
 TEST(ServerToken, NoneIsAClearFailureNamingTheServer) {
     std::atomic<int> authorized{0};
-    FakeServer server(needs_token(authorized));
+    FakeServer server(renders_tiles, needs_token(authorized));
     DistributedOptions o = one_tile(server.url());
     o.retries = 3;
-    const auto r = render_distributed(kScene, scene(), o);
+    const auto r = render_distributed(kScene, o);
     ASSERT_FALSE(r.has_value());
     EXPECT_FALSE(r.error().invalid_scene);
     EXPECT_EQ(r.error().message, "server " + server.url() +
                                      ": 401: the server needs a token (--token, or TESSERA_TOKEN)");
-    EXPECT_EQ(server.requests(), 1);  // not retried
+    EXPECT_EQ(server.requests(), 1);  // the scene's GET, not retried
 }
 
 TEST(ServerToken, AWrongOneIsRefusedAndNotPrinted) {
     std::atomic<int> authorized{0};
-    FakeServer server(needs_token(authorized));
+    FakeServer server(renders_tiles, needs_token(authorized));
     DistributedOptions o = one_tile(server.url());
     o.token = "wrong-token";
-    const auto r = render_distributed(kScene, scene(), o);
+    const auto r = render_distributed(kScene, o);
     ASSERT_FALSE(r.has_value());
     EXPECT_EQ(r.error().message,
               "server " + server.url() +

@@ -23,6 +23,7 @@ failures = []
 def check(condition, message):
     if not condition:
         failures.append(message)
+    return condition
 
 
 def load(name):
@@ -54,8 +55,11 @@ check(stages[-1] == "runtime", f"Dockerfile: the last (default) stage is {stages
 services = compose["services"]
 replicas = sorted(name for name in services if name.startswith("server-"))
 check(len(replicas) == 3, f"compose.yaml: {len(replicas)} server replicas, not 3")
-for upstream in ("tessera_render", "tessera_jobs"):
-    block = re.search(r"upstream %s \{(.*?)\}" % upstream, nginx, re.S).group(1)
+for upstream in ("tessera_render", "tessera_scenes", "tessera_jobs"):
+    found = re.search(r"upstream %s \{(.*?)\}" % upstream, nginx, re.S)
+    if not check(found is not None, f"nginx.conf: no upstream {upstream}"):
+        continue
+    block = found.group(1)
     named = sorted(re.findall(r"server (\S+):(\d+) ", block))
     check([n for n, _ in named] == replicas,
           f"nginx.conf: upstream {upstream} names {named}, compose has {replicas}")
@@ -74,6 +78,21 @@ check(read_s > server_default("--render-timeout-s"),
 render = re.search(r"location = /v1/render \{(.*?)\}", nginx, re.S).group(1)
 check("non_idempotent" in render and "http_503" in render,
       "nginx.conf: /v1/render is not retried on the next replica")
+# A kept scene's uploads and tiles meet on one replica: a consistent hash of its id, taken
+# from the path of /v1/scenes/{id} and from a render's `scene` parameter.
+scenes_upstream = re.search(r"upstream tessera_scenes \{(.*?)\}", nginx, re.S)
+check(scenes_upstream is not None
+      and re.search(r"hash \$scene_key consistent;", scenes_upstream.group(1)) is not None,
+      "nginx.conf: tessera_scenes is not a consistent hash of the scene's id")
+check(re.search(r"map \$arg_scene \$scene_key", nginx) is not None
+      and re.search(r"~\^/v1/scenes/", nginx) is not None,
+      "nginx.conf: $scene_key is not made of the render's `scene` and the /v1/scenes/ path")
+check("proxy_pass http://$render_upstream;" in render,
+      "nginx.conf: a tile of a kept scene does not go to the scene's replica")
+scenes_location = re.search(r"location /v1/scenes \{(.*?)\}", nginx, re.S)
+check(scenes_location is not None
+      and "proxy_pass http://$render_upstream;" in scenes_location.group(1),
+      "nginx.conf: uploads of scenes do not go to the scene's replica")
 jobs = re.search(r"location /v1/jobs \{(.*?)\}", nginx, re.S).group(1)
 check("non_idempotent" not in jobs, "nginx.conf: making a job must not be retried elsewhere")
 check(services["nginx"]["depends_on"] == {r: {"condition": "service_healthy"} for r in replicas},
@@ -138,6 +157,14 @@ check(service["spec"]["selector"] == deployment["spec"]["selector"]["matchLabels
       "service: its selector is not the deployment's labels")
 check(service["spec"]["ports"][0]["targetPort"] in [p["name"] for p in container["ports"]],
       "service: targetPort is not a named port of the deployment")
+# A client's uploads and tiles reach the pod that keeps its scene.
+check(service["spec"].get("sessionAffinity") == "ClientIP",
+      "service: no ClientIP affinity, so a client's tiles miss the pod its scene is on")
+cache_mb = int(env.get("TESSERA_SCENE_CACHE_MB", "0"))
+limit = container["resources"]["limits"]["memory"]
+limit_mb = int(limit[:-2]) * (1024 if limit.endswith("Gi") else 1)
+check(0 < cache_mb <= limit_mb // 2,
+      f"deployment: TESSERA_SCENE_CACHE_MB {cache_mb} is not set within half the memory limit")
 
 tiles_job = objects[("Job", "tessera-tiles")]
 check(tiles_job["spec"]["completionMode"] == "Indexed", "tile job: not an Indexed Job")

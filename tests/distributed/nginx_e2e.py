@@ -4,10 +4,13 @@
 Starts 3 tessera-server processes (one render thread each) and nginx with a configuration
 generated from docker/nginx.conf, then checks, byte for byte against the local render of the
 same scene:
-  1. the client through nginx;
-  2. the same while one server is killed (SIGKILL) in the middle, under the load of 4 other
-     clients: nginx retries its tiles (and theirs) on the others, its error log says so,
-     and the other clients get every answer;
+  1. the client through nginx: the scene is uploaded once, and its tiles all go to the
+     replica its id hashes to;
+  2. a heavy scene (a mesh of bench/heavy_scene.py) through nginx while the replica that
+     keeps it is killed (SIGKILL) in the middle, under the load of 4 other clients: nginx
+     sends its tiles to the next replica, which answers 404 scene_not_found, the client
+     uploads the scene there, nginx's error log names the dead one, and the other clients get
+     every answer;
   3. the client given the servers themselves while one is killed: the client retries, and
      reports each retry on stderr;
   4. the batch path: separate `--tiles N --index I` processes (one of them through nginx)
@@ -16,20 +19,18 @@ same scene:
 Usage: nginx_e2e.py TESSERA TESSERA_SERVER SOURCE_DIR   (nginx from PATH or $NGINX)
 """
 
-import grp
 import json
 import os
-import pwd
-import re
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import threading
 import urllib.error
 import urllib.request
+
+import balancer as nginx_balancer  # tests/distributed/balancer.py: docker/nginx.conf on loopback
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "server"))
@@ -40,20 +41,15 @@ TESSERA, SERVER, SOURCE = sys.argv[1], sys.argv[2], sys.argv[3]
 SCENE = os.path.join(SOURCE, "scenes", "soft-shadows.json")
 # Sanitizer builds trace several times slower: there the image is a quarter of the size.
 SLOWDOWN = int(os.environ.get("TESSERA_TEST_SLOWDOWN", "1"))
-TEMPLATE = os.path.join(SOURCE, "docker", "nginx.conf")
 TILE = "16"  # 1200 tiles of the 640 x 480 scene (300 at 320 x 240): plenty left to kill
 BATCH = 4
+# The heavy scene: 200k triangles (a sixth of that under sanitizers), 7.4 MB of JSON.
+HEAVY_TRIANGLES = 200_000 // (6 if SLOWDOWN > 1 else 1)
 
 
 def fail(message):
     print(f"FAIL: {message}", file=sys.stderr)
     sys.exit(1)
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class Server(raw_http.Server):
@@ -67,35 +63,17 @@ class Server(raw_http.Server):
     def renders_answered(self):
         return self.stderr().count("POST /v1/render")
 
+    def uploads(self):
+        return self.stderr().count("PUT /v1/scenes/")
+
+    def kept_tiles(self):
+        """Tiles rendered from a kept scene (the other clients' renders send their scene)."""
+        return sum("POST /v1/render" in line and "scene=" in line
+                   for line in self.stderr().splitlines())
+
     def kill(self):
         self.process.send_signal(signal.SIGKILL)
         self.process.wait()
-
-
-def nginx_config(workdir, servers, port):
-    """docker/nginx.conf with this test's replicas, port, user and folders."""
-    # As root, nginx switches its workers to this user: the one who owns the folder.
-    user = "user {} {};".format(pwd.getpwuid(os.geteuid()).pw_name, grp.getgrgid(os.getegid()).gr_name)
-    lines = []
-    for line in open(TEMPLATE).read().splitlines():
-        if line.rstrip().endswith("# @replica"):
-            indent = line[:len(line) - len(line.lstrip())]
-            if "server-1:" in line:  # one marked line stands for the whole list
-                settings = line.split(":8080", 1)[1].split(";", 1)[0]
-                lines += [f"{indent}server 127.0.0.1:{s.port}{settings};" for s in servers]
-            continue
-        if line.rstrip().endswith("# @listen"):
-            line = re.sub(r"listen \d+;", f"listen 127.0.0.1:{port};", line)
-        if line.rstrip().endswith("# @user"):
-            line = user
-        lines.append(line.replace("/var/lib/nginx/", workdir + "/")
-                     .replace("/var/log/nginx/", workdir + "/"))
-    text = "\n".join(lines) + "\n"
-    directives = "\n".join(line.split("#", 1)[0] for line in lines)
-    for marker in ("server-1:", "/var/lib/nginx", "/var/log/nginx", "listen 8080"):
-        if marker in directives:
-            fail(f"docker/nginx.conf changed: {marker!r} left after generating the test's config")
-    return text
 
 
 def run(args, what, timeout=300):
@@ -154,27 +132,28 @@ class Load:
             fail("the other clients got no render through")
 
 
-def render_while_killing(args, victim, what):
-    """Starts the client, SIGKILLs `victim` once it has answered a few tiles, waits."""
+def render_while_killing(args, pick_victim, what):
+    """Starts the client, SIGKILLs the server pick_victim() names (None: not known yet) once
+    it has answered a few tiles, waits; returns the client's stderr and the victim."""
     client = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    wait_until(lambda: victim.renders_answered() >= 5 or client.poll() is not None,
-               f"{what}: the victim's first tiles", 120)
+    victim = None
+
+    def ready():
+        nonlocal victim
+        victim = victim or pick_victim()
+        return (victim is not None and victim.kept_tiles() >= 5) or client.poll() is not None
+    wait_until(ready, f"{what}: the victim's first tiles", 120)
     if client.poll() is not None:
         fail(f"{what}: the render ended before the victim could be killed")
     victim.kill()
     _, stderr = client.communicate(timeout=300)
     if client.returncode != 0:
         fail(f"{what}: exit {client.returncode}\n{stderr}")
-    return stderr
+    return stderr, victim
 
 
 def main():
-    nginx = os.environ.get("NGINX") or shutil.which("nginx") or (
-        "/usr/sbin/nginx" if os.path.exists("/usr/sbin/nginx") else None)
-    if not nginx:
-        fail("nginx is not installed (scripts/install-deps.sh installs nginx-light)")
-    workdir = tempfile.mkdtemp(prefix="tessera-nginx-")
-    os.chmod(workdir, 0o755)
+    workdir = tempfile.mkdtemp(prefix="tessera-nginx-test-")
     global SCENE
     if SLOWDOWN > 1:
         with open(SCENE) as f:
@@ -183,56 +162,61 @@ def main():
         SCENE = os.path.join(workdir, "soft-shadows-320x240.json")
         with open(SCENE, "w") as f:
             json.dump(scene, f)
-    servers, nginx_process = [], None
+    servers, nginx = [], None
     try:
         local = os.path.join(workdir, "local.png")
         run([TESSERA, "render", SCENE, "-o", local], "local render")
         expected = open(local, "rb").read()
 
         servers = [Server(f"server-{i + 1}") for i in range(3)]
-        port = free_port()
-        conf = os.path.join(workdir, "nginx.conf")
-        with open(conf, "w") as f:
-            f.write(nginx_config(workdir, servers, port))
-        error_log = os.path.join(workdir, "error.log")
-        nginx_process = subprocess.Popen(
-            [nginx, "-p", workdir, "-c", conf, "-e", error_log,
-             "-g", f"pid {workdir}/nginx.pid; daemon off;"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        balancer = f"http://127.0.0.1:{port}"
-
-        def ready():
-            if nginx_process.poll() is not None:
-                fail(f"nginx exited {nginx_process.returncode}: {nginx_process.stderr.read()}")
-            try:
-                with urllib.request.urlopen(balancer + "/readyz", timeout=1) as r:
-                    return r.status == 200
-            except OSError:
-                return False
-        wait_until(ready, "nginx answers /readyz", 30)
+        try:
+            nginx = nginx_balancer.Balancer([s.port for s in servers])
+        except nginx_balancer.ConfigError as e:
+            fail(str(e))
+        balancer, error_log = nginx.url, nginx.error_log
 
         # 1. Through nginx.
         via = os.path.join(workdir, "via-nginx.png")
         run([TESSERA, "render", SCENE, "--server", balancer, "--tile", TILE, "--parallel", "6",
              "-o", via], "render through nginx")
         same_bytes(via, expected, "through nginx")
-        if sum(s.renders_answered() > 0 for s in servers) < 3:
-            fail("nginx did not spread the tiles over the 3 servers: "
-                 f"{[s.renders_answered() for s in servers]}")
+        uploads = [s.uploads() for s in servers]
+        renders = [s.renders_answered() for s in servers]
+        if sorted(uploads) != [0, 0, 1] or renders != [r if u else 0 for u, r in zip(uploads, renders)]:
+            fail(f"the scene's upload and tiles did not meet on one replica: uploads {uploads}, "
+                 f"tiles {renders}")
+        print(f"ok: one upload, and all {max(renders)} tiles on the scene's replica")
 
         # 2. Through nginx, one server killed in the middle, while other clients keep sending
         # small renders through nginx too: nginx retries the tiles, and the other clients see
         # only answers (a 503 with Retry-After at worst).
+        heavy = os.path.join(workdir, "heavy.json")
+        run([sys.executable, os.path.join(SOURCE, "bench", "heavy_scene.py"), "--triangles",
+             str(HEAVY_TRIANGLES), "--size", "640x360", heavy], "the heavy scene")
+        heavy_local = os.path.join(workdir, "heavy-local.png")
+        run([TESSERA, "render", heavy, "-o", heavy_local], "local render of the heavy scene")
+        heavy_expected = open(heavy_local, "rb").read()
+        before = [s.uploads() for s in servers]
+
+        def uploaded_to():
+            for s, n in zip(servers, before):
+                if s.uploads() > n:
+                    return s
+            return None
         killed = os.path.join(workdir, "nginx-killed.png")
         load = Load(balancer)
-        stderr = render_while_killing(
-            [TESSERA, "render", SCENE, "--server", balancer, "--tile", TILE, "--parallel", "6",
-             "-o", killed], servers[0], "through nginx with a server killed")
+        stderr, victim = render_while_killing(
+            [TESSERA, "render", heavy, "--server", balancer, "--tile", TILE, "--parallel", "6",
+             "-o", killed], uploaded_to, "through nginx with the scene's replica killed")
         load.stop()
-        same_bytes(killed, expected, "through nginx with a server killed")
+        same_bytes(killed, heavy_expected, "the heavy scene through nginx, its replica killed")
         print(f"ok: {load.ok} small renders of 4 other clients answered meanwhile, "
               f"{load.busy} of them 503 with Retry-After")
-        dead = f"127.0.0.1:{servers[0].port}"
+        again = [s.name for s, n in zip(servers, before) if s is not victim and s.uploads() > n]
+        if len(again) != 1:
+            fail(f"the heavy scene was not uploaded again to exactly one other replica: {again}")
+        print(f"ok: the client uploaded the scene again to {again[0]} after {victim.name} died")
+        dead = f"127.0.0.1:{victim.port}"
         retried = [line for line in open(error_log) if dead in line and "upstream" in line]
         if not retried:
             fail(f"nginx's error log says nothing of the killed server {dead}")
@@ -242,13 +226,14 @@ def main():
             print(f"    client: {stderr.strip()}")
 
         # 3. The client given the servers, one killed in the middle: the client retries.
-        servers[0].stop()
-        servers[0] = Server("server-1b")
+        index = servers.index(victim)
+        victim.stop()
+        servers[index] = Server(victim.name + "b")
         direct = os.path.join(workdir, "direct-killed.png")
-        stderr = render_while_killing(
+        stderr, _ = render_while_killing(
             [TESSERA, "render", SCENE, *sum((["--server", s.url] for s in servers), []),
              "--tile", TILE, "--parallel", "6", "--retries", "3", "-o", direct],
-            servers[0], "servers given, one killed")
+            lambda: servers[0], "servers given, one killed")
         same_bytes(direct, expected, "servers given, one killed")
         retries = [line for line in stderr.splitlines() if "(retrying)" in line]
         if not retries:
@@ -272,12 +257,8 @@ def main():
             fail(f"stitch with tile 0 missing: exit {r.returncode}, {r.stderr!r}")
         print("ok: stitch refuses a missing tile")
     finally:
-        if nginx_process and nginx_process.poll() is None:
-            nginx_process.send_signal(signal.SIGQUIT)
-            try:
-                nginx_process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                nginx_process.kill()
+        if nginx:
+            nginx.stop()
         for s in servers:
             s.stop()
         shutil.rmtree(workdir, ignore_errors=True)

@@ -11,6 +11,7 @@ add_executable(server_tests
     parse_budget_test.cpp
     render_pool_test.cpp
     request_checks_test.cpp
+    scene_cache_test.cpp
     scene_defaults_test.cpp
     test_server.cpp)
 target_link_libraries(server_tests PRIVATE tessera::server GTest::gtest_main tessera_warnings)
@@ -71,4 +72,13 @@ set_tests_properties(server_gate PROPERTIES TIMEOUT ${server_process_timeout}
 add_test(NAME server_tokens
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tokens_test.py $<TARGET_FILE:tessera-server>)
 set_tests_properties(server_tokens PROPERTIES TIMEOUT ${server_process_timeout}
+                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
+
+# Kept scenes against the real program: the hash checked, upload/HEAD/GET/DELETE, an invalid
+# scene refused at upload, renders by id byte-identical to renders with the scene, eviction
+# under a small --scene-cache-mb, one build for concurrent uploads, the version headers, and
+# scenes per token.
+add_test(NAME server_scenes
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scenes_test.py $<TARGET_FILE:tessera-server>)
+set_tests_properties(server_scenes PROPERTIES TIMEOUT ${server_process_timeout}
                      ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})

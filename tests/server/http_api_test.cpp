@@ -743,12 +743,15 @@ TEST(HttpApi, ARenderStopsWhenItsClientDisconnects) {
 TEST(HttpApi, OneAccessLogLinePerRequest) {
     TestServer server;
     auto c = server.client();
-    c.Get("/healthz");
+    const auto health = c.Get("/healthz");
+    ASSERT_TRUE(health);
     c.Get("/nope");
     c.Post("/v1/render?format=pfm", sphere_scene(4, 4), "application/json");
     ASSERT_TRUE(eventually([&] { return server.log_lines().size() == 3; }));
     const auto lines = server.log_lines();
-    EXPECT_NE(lines[0].find(" 127.0.0.1 GET /healthz 200 16B "), std::string::npos) << lines[0];
+    const std::string healthz =
+        " 127.0.0.1 GET /healthz 200 " + std::to_string(health->body.size()) + "B ";
+    EXPECT_NE(lines[0].find(healthz), std::string::npos) << lines[0];
     EXPECT_NE(lines[1].find(" GET /nope 404 "), std::string::npos) << lines[1];
     EXPECT_NE(lines[2].find(" POST /v1/render?format=pfm 200 "), std::string::npos) << lines[2];
     for (const std::string& line : lines) {

@@ -203,5 +203,16 @@ TEST(ServerOptions, TokensHostsAndRaysFlags) {
               std::string::npos);
 }
 
+TEST(ServerOptions, SceneCacheBudgetByFlagOrEnvironment) {
+    EXPECT_EQ(options({}).scene_cache_bytes, std::uint64_t{1024} << 20);
+    EXPECT_EQ(options({"--scene-cache-mb", "3"}).scene_cache_bytes, std::uint64_t{3} << 20);
+    EXPECT_EQ(options({"--scene-cache-mb", "0"}).scene_cache_bytes, 0u);
+    EXPECT_EQ(options({}, {{"TESSERA_SCENE_CACHE_MB", "7"}}).scene_cache_bytes,
+              std::uint64_t{7} << 20);
+    EXPECT_EQ(options({"--scene-cache-mb=2"}, {{"TESSERA_SCENE_CACHE_MB", "7"}}).scene_cache_bytes,
+              std::uint64_t{2} << 20);
+    EXPECT_NE(error({"--scene-cache-mb", "-1"}).find("--scene-cache-mb -1"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace tessera::server

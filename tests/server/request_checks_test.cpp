@@ -11,6 +11,7 @@
 #include <regex>
 
 #include "origin_check.h"
+#include "tessera/scene_json.h"
 #include "tessera/work_estimate.h"
 #include "tokens.h"
 
@@ -113,6 +114,59 @@ TEST(RequestChecks, SampleDepthAndTriangleLimits) {
               "/objects: 11 triangles is over the limit of 10 (--max-triangles)");
     limits.max_triangles = 11;
     EXPECT_FALSE(check_limits(s, {}, limits));
+}
+
+TEST(RequestChecks, QueryReadsAKeptSceneId) {
+    const std::string id(64, 'a');
+    const auto q = parse_render_query({{"scene", id}, {"region", "0,0,4,4"}});
+    ASSERT_TRUE(q);
+    EXPECT_EQ(q->scene, id);
+    for (const std::string& bad : {std::string(63, 'a'), std::string(64, 'A'), std::string()}) {
+        const auto refused = parse_render_query({{"scene", bad}});
+        ASSERT_FALSE(refused) << bad;
+        EXPECT_EQ(refused.error().code, "bad_scene_id");
+    }
+}
+
+// A kept scene is checked by what was kept of it (its cost), with the answers of the scene.
+TEST(RequestChecks, AKeptSceneMeetsTheRegionLimitsOfItsScene) {
+    const auto scene = parse_valid_scene(
+        R"({"image": {"width": 200, "height": 100}, "render": {"samples": 4},
+            "lights": [{"type": "point", "position": [0, 5, -5]}],
+            "objects": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]})");
+    ASSERT_TRUE(scene);
+    const SceneCost cost = scene_cost(scene->scene());
+    EXPECT_EQ(cost.image.width, 200);
+    EXPECT_EQ(cost.rays_per_pixel, worst_case_rays(scene->scene(), 1));
+    Limits limits;
+    limits.max_pixels = 1000;
+    limits.max_rays = 3000 * cost.rays_per_pixel;
+    RenderQuery whole, small, wide;
+    small.region = Region{0, 0, 10, 10};
+    wide.region = Region{0, 0, 200, 5};
+    for (const RenderQuery& q : {whole, small, wide}) {
+        const auto kept = check_region_limits(cost, q, limits);
+        const auto sent = check_limits(scene->scene(), q, limits);
+        ASSERT_EQ(kept.has_value(), sent.has_value());
+        if (kept) EXPECT_EQ(kept->message, sent->message);
+    }
+    EXPECT_TRUE(check_region_limits(cost, whole, limits));
+    EXPECT_FALSE(check_region_limits(cost, small, limits));
+    limits.max_rays = 999 * cost.rays_per_pixel;  // the region's 1000 pixels: over
+    RenderQuery thousand;
+    thousand.region = Region{0, 0, 100, 10};
+    EXPECT_EQ(check_region_limits(cost, thousand, limits)->code, "over_limit");
+
+    auto request = check_kept_render_request(small, nullptr, cost, Transfer::linear, limits);
+    ASSERT_TRUE(request);
+    EXPECT_EQ(request->region, (Region{0, 0, 10, 10}));
+    EXPECT_EQ(request->transfer, Transfer::linear);
+    RenderQuery outside;
+    outside.region = Region{195, 0, 10, 10};
+    outside.region_text = "195,0,10,10";
+    const auto refused = check_kept_render_request(outside, nullptr, cost, Transfer::srgb, limits);
+    ASSERT_FALSE(refused);
+    EXPECT_EQ(refused.error().message, "region=195,0,10,10: outside the 200x100 image");
 }
 
 TEST(RequestChecks, RegionMustLieInsideTheImage) {

@@ -26,10 +26,11 @@ Expected<Scene, SceneError> parse_nff(std::string_view text);
 
 // The one entry point for scene text of either kind: NFF when `name` (a file name, or
 // anything else that names the text) ends in ".nff" in any case or the text looks like NFF,
-// else JSON through parse_scene().
+// else JSON through parse_scene() on up to `threads` threads (as there).
 Expected<ValidScene, SceneError> parse_valid_scene_text(std::string_view text,
-                                                        std::string_view name);
-Expected<Scene, SceneError> parse_scene_text(std::string_view text, std::string_view name);
+                                                        std::string_view name, int threads = 0);
+Expected<Scene, SceneError> parse_scene_text(std::string_view text, std::string_view name,
+                                             int threads = 0);
 
 // The scene set up for the SPD test procedure, for comparing ray counts with published ones:
 // one more pixel each way with the field of view widened by half a pixel on every side, so

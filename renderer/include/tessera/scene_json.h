@@ -13,9 +13,11 @@ namespace tessera {
 // Parses and validates a scene. The error names its place: line and column for malformed
 // JSON, a JSON Pointer for anything else (unknown keys, wrong types, broken rules). The
 // ValidScene is the proof that a World trusts, so the scene is validated once on its way.
-Expected<ValidScene, SceneError> parse_valid_scene(std::string_view json_text);
+// A mesh's OBJ text is read on up to `threads` threads, the calling one included (0: one per
+// hardware thread); the scene and any error are the same whatever the count.
+Expected<ValidScene, SceneError> parse_valid_scene(std::string_view json_text, int threads = 0);
 
 // The same, the scene handed out as a plain Scene (a World built from it validates it again).
-Expected<Scene, SceneError> parse_scene(std::string_view json_text);
+Expected<Scene, SceneError> parse_scene(std::string_view json_text, int threads = 0);
 
 }  // namespace tessera

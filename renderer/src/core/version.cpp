@@ -12,9 +12,8 @@ namespace {
 #if defined(__clang__)
 constexpr std::string_view kCompiler = "clang " __clang_version__;
 #elif defined(__GNUC__)
-constexpr std::string_view kCompiler =
-    "gcc " TESSERA_EXPAND(__GNUC__) "." TESSERA_EXPAND(__GNUC_MINOR__) "." TESSERA_EXPAND(
-        __GNUC_PATCHLEVEL__);
+constexpr std::string_view kCompiler = "gcc " TESSERA_EXPAND(__GNUC__) "." TESSERA_EXPAND(
+    __GNUC_MINOR__) "." TESSERA_EXPAND(__GNUC_PATCHLEVEL__);
 #else
 constexpr std::string_view kCompiler = "unknown compiler";
 #endif

@@ -79,7 +79,8 @@ class DomBuilder {
     using string_t = Json::string_t;
     using binary_t = Json::binary_t;
 
-    explicit DomBuilder(std::string_view text) : text_(text) {}
+    // `taken`: the long literals taken out of `text`, put back as their turn comes.
+    DomBuilder(std::string_view text, LongStrings* taken) : text_(text), taken_(taken) {}
 
     Json& root() { return root_; }
     const std::optional<SceneError>& error() const { return error_; }
@@ -92,7 +93,10 @@ class DomBuilder {
         if (!std::isfinite(value)) return refuse_number();
         return scalar(value);
     }
-    bool string(string_t& value) { return scalar(std::move(value)); }
+    bool string(string_t& value) {
+        put_back(value);
+        return scalar(std::move(value));
+    }
     bool binary(binary_t&) { return false; }  // JSON text has no binary values
 
     bool start_object(std::size_t) { return open(Json::object()); }
@@ -101,6 +105,7 @@ class DomBuilder {
     bool end_array() { return close(); }
 
     bool key(string_t& key) {
+        put_back(key);
         Frame& frame = frames_.back();
         if (frame.container->contains(key)) {
             error_ = scene_error(pointer_append(pointer(false), key), "duplicate key");
@@ -137,6 +142,15 @@ class DomBuilder {
             }
         }
         return p;
+    }
+
+    // Keys and string values together are the text's string literals, met in its order.
+    void put_back(string_t& literal) {
+        if (taken_ != nullptr && next_taken_ < taken_->literals.size() &&
+            taken_->literals[next_taken_].ordinal == literals_) {
+            literal = std::move(taken_->literals[next_taken_++].value);
+        }
+        ++literals_;
     }
 
     bool refuse_number() {
@@ -182,6 +196,9 @@ class DomBuilder {
     }
 
     std::string_view text_;
+    LongStrings* taken_;
+    std::size_t next_taken_ = 0;
+    std::size_t literals_ = 0;
     Json root_;
     std::vector<Frame> frames_;
     std::optional<SceneError> error_;
@@ -260,10 +277,9 @@ std::string one_of(std::span<const std::string_view> names) {
     return list;
 }
 
-}  // namespace
-
-Expected<Json, SceneError> parse_json(std::string_view text) {
-    DomBuilder builder(text);
+// parse_json() on the text as it is, or with the long literals `taken` out of it.
+Expected<Json, SceneError> parse_dom(std::string_view text, LongStrings* taken) {
+    DomBuilder builder(text, taken);
     const bool ok = Json::sax_parse(text.data(), text.data() + text.size(), &builder);
     // JSON has no place for a NUL byte, not even in a string (control characters are escaped
     // there), and nlohmann's lexer takes one for the end of the input: what follows it would
@@ -285,6 +301,21 @@ Expected<Json, SceneError> parse_json(std::string_view text) {
         return Unexpected{e};
     }
     return std::move(builder.root());
+}
+
+}  // namespace
+
+Expected<Json, SceneError> parse_json(std::string_view text, std::size_t long_string_bytes) {
+    // The document is the same either way; only a failure needs the whole text, to name the
+    // place of the problem in it.
+    if (auto taken = take_long_strings(text, long_string_bytes)) {
+        if (auto document = parse_dom(taken->text, &*taken)) return document;
+    }
+    return parse_dom(text, nullptr);
+}
+
+Expected<Json, SceneError> parse_json_plain(std::string_view text) {
+    return parse_dom(text, nullptr);
 }
 
 std::string pointer_append(std::string_view pointer, std::string_view key) {

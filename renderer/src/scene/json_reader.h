@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "scene/long_strings.h"
 #include "tessera/error.h"
 #include "tessera/expected.h"
 #include "tessera/scene.h"
@@ -28,7 +29,12 @@ inline constexpr int kMaxJsonDepth = 64;
 
 // Parses JSON text, refusing what nlohmann's own parser lets through: a duplicate key (it keeps
 // the last one silently), nesting deeper than kMaxJsonDepth, and numbers beyond a double's range.
-Expected<Json, SceneError> parse_json(std::string_view text);
+// String literals of at least `long_string_bytes` are decoded here, much faster than nlohmann
+// does (scene/long_strings.h); the document and any error are the same as parse_json_plain()'s.
+Expected<Json, SceneError> parse_json(std::string_view text,
+                                      std::size_t long_string_bytes = kLongStringBytes);
+// The same with every literal left to nlohmann: the reference that parse_json() must equal.
+Expected<Json, SceneError> parse_json_plain(std::string_view text);
 
 // `pointer` extended by one reference token: a key, with `~` and `/` escaped, or an index.
 std::string pointer_append(std::string_view pointer, std::string_view key);

@@ -750,9 +750,9 @@ Expected<ValidScene, SceneError> parse_valid_nff(std::string_view text) {
 }
 
 Expected<ValidScene, SceneError> parse_valid_scene_text(std::string_view text,
-                                                        std::string_view name) {
+                                                        std::string_view name, int threads) {
     if (ends_with_nff(name) || looks_like_nff(text)) return parse_valid_nff(text);
-    return parse_valid_scene(text);
+    return parse_valid_scene(text, threads);
 }
 
 namespace {
@@ -768,8 +768,9 @@ Expected<Scene, SceneError> parse_nff(std::string_view text) {
     return released(parse_valid_nff(text));
 }
 
-Expected<Scene, SceneError> parse_scene_text(std::string_view text, std::string_view name) {
-    return released(parse_valid_scene_text(text, name));
+Expected<Scene, SceneError> parse_scene_text(std::string_view text, std::string_view name,
+                                             int threads) {
+    return released(parse_valid_scene_text(text, name, threads));
 }
 
 Scene spd_procedure(Scene scene) {

@@ -176,7 +176,7 @@ MeshTransform read_transform(const JsonCursor& c) {
     return transform;
 }
 
-Mesh read_mesh(const JsonCursor& c) {
+Mesh read_mesh(const JsonCursor& c, int threads) {
     c.expect_keys(kMeshKeys);
     const bool has_obj = c.has("obj");
     if (has_obj == (c.has("positions") || c.has("triangles"))) {
@@ -188,7 +188,7 @@ Mesh read_mesh(const JsonCursor& c) {
             n->fail("goes with positions and triangles; in obj, normals are vn statements");
         }
         const JsonCursor obj = c.at("obj");
-        auto read = detail::read_obj(obj.string());
+        auto read = detail::read_obj(obj.string(), threads);
         if (!read) {
             SceneError e = obj.error("line " + std::to_string(read.error().line) + ": " +
                                      read.error().message);
@@ -206,7 +206,7 @@ Mesh read_mesh(const JsonCursor& c) {
     return mesh;
 }
 
-Object read_object(const JsonCursor& c) {
+Object read_object(const JsonCursor& c, int threads) {
     switch (read_kind(c, kObjectNames, "object type", kAnyObjectKeys)) {
         case kSphere: {
             c.expect_keys(kSphereKeys);
@@ -240,11 +240,11 @@ Object read_object(const JsonCursor& c) {
             return triangle;
         }
         default:
-            return read_mesh(c);
+            return read_mesh(c, threads);
     }
 }
 
-Scene read_scene(const JsonCursor& c) {
+Scene read_scene(const JsonCursor& c, int threads) {
     c.expect_keys({"image", "camera", "render", "ambient", "materials", "lights", "objects"});
     Scene scene;
     if (auto image = c.find("image")) scene.image = read_image(*image);
@@ -267,26 +267,26 @@ Scene read_scene(const JsonCursor& c) {
     const std::size_t n = objects.array_size();
     scene.objects.reserve(n);
     for (std::size_t i = 0; i < n; ++i)
-        scene.objects.push_back(read_object(objects[i]));
+        scene.objects.push_back(read_object(objects[i], threads));
     return scene;
 }
 
 }  // namespace
 
-Expected<ValidScene, SceneError> parse_valid_scene(std::string_view json_text) {
+Expected<ValidScene, SceneError> parse_valid_scene(std::string_view json_text, int threads) {
     auto document = detail::parse_json(json_text);
     if (!document) return Unexpected{document.error()};
     Scene scene;
     try {
-        scene = read_scene(JsonCursor(*document));
+        scene = read_scene(JsonCursor(*document), threads);
     } catch (const JsonError& e) {
         return Unexpected{e.error()};
     }
     return validated(std::move(scene));
 }
 
-Expected<Scene, SceneError> parse_scene(std::string_view json_text) {
-    auto scene = parse_valid_scene(json_text);
+Expected<Scene, SceneError> parse_scene(std::string_view json_text, int threads) {
+    auto scene = parse_valid_scene(json_text, threads);
     if (!scene) return Unexpected{scene.error()};
     return std::move(scene).value().release();
 }

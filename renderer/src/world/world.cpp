@@ -384,16 +384,14 @@ std::uint64_t held_bytes(const std::vector<T, A>& v) {
 
 // WorldInfo::bytes: each array as allocated, not as filled.
 std::uint64_t world_bytes(const detail::WorldData& d) {
-    std::uint64_t bytes = sizeof(d) + held_bytes(d.materials) + held_bytes(d.lights) +
-                          held_bytes(d.triangle_blocks) + held_bytes(d.anchors) +
-                          held_bytes(d.triangle_info) + held_bytes(d.unit_normals) +
-                          held_bytes(d.normal_corners) + held_bytes(d.spheres) +
-                          held_bytes(d.sphere_material) + held_bytes(d.polygons) +
-                          held_bytes(d.polygon_material) + held_bytes(d.polygon_vertices) +
-                          held_bytes(d.planes) + held_bytes(d.plane_material) +
-                          held_bytes(d.bvh.nodes()) + held_bytes(d.items) +
-                          held_bytes(d.item_bounds) + held_bytes(d.light_buffers) +
-                          held_bytes(d.item_neighbours) + held_bytes(d.sphere_item);
+    std::uint64_t bytes =
+        sizeof(d) + held_bytes(d.materials) + held_bytes(d.lights) + held_bytes(d.triangle_blocks) +
+        held_bytes(d.anchors) + held_bytes(d.triangle_info) + held_bytes(d.unit_normals) +
+        held_bytes(d.normal_corners) + held_bytes(d.spheres) + held_bytes(d.sphere_material) +
+        held_bytes(d.polygons) + held_bytes(d.polygon_material) + held_bytes(d.polygon_vertices) +
+        held_bytes(d.planes) + held_bytes(d.plane_material) + held_bytes(d.bvh.nodes()) +
+        held_bytes(d.items) + held_bytes(d.item_bounds) + held_bytes(d.light_buffers) +
+        held_bytes(d.item_neighbours) + held_bytes(d.sphere_item);
     for (const auto& buffer : d.light_buffers)
         bytes += buffer.heap_bytes();
     return bytes;
