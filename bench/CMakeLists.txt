@@ -12,6 +12,18 @@ if(TESSERA_BUILD_TESTS)
                      ${PROJECT_SOURCE_DIR}/scenes/whitted.json ${PROJECT_SOURCE_DIR}/scenes/soft-shadows.json)
 endif()
 
+# Reading a scene: parse and build on 1 and 2 threads against nlohmann-json's DOM parse
+# (bench/parse_bench.cpp); here a terrain of 2,000 triangles, only to prove it runs.
+add_executable(parse_bench parse_bench.cpp)
+target_link_libraries(parse_bench PRIVATE tessera::renderer nlohmann_json::nlohmann_json
+                      tessera_warnings)
+if(TESSERA_BUILD_TESTS)
+    add_test(NAME bench_parse_runs
+             COMMAND bash -c "python3 \"$1\" --triangles 2000 --size 64x36 \"$2\" && \"$3\" --repeat 1 \"$2\""
+                     bench_parse ${CMAKE_CURRENT_SOURCE_DIR}/heavy_scene.py
+                     ${CMAKE_BINARY_DIR}/bench-parse-heavy.json $<TARGET_FILE:parse_bench>)
+endif()
+
 # The torture suite of the textbook methods against Tessera's (docs/charts/stability.*): it
 # shares the naive references and the measurements with tests/renderer/trace/stability_test.cpp.
 add_executable(stability stability.cpp)

@@ -11,14 +11,15 @@ import json
 import math
 
 
-def terrain(triangles, size):
-    """The scene's JSON text, encoded: an n x n grid of cells, two triangles a cell."""
-    n = max(2, int(math.sqrt(triangles / 2)))
+def terrain_cells(n, size, phase=0.0, samples=1):
+    """The scene's JSON text, encoded: an n x n grid of cells, two triangles a cell, its
+    height field shifted by `phase` (another phase, other bytes)."""
     lines = []
     for j in range(n + 1):
         for i in range(n + 1):
             x, z = i / n * 10 - 5, j / n * 10 - 5
-            lines.append(f"v {x:.5f} {0.4 * math.sin(3 * x) * math.cos(2 * z):.5f} {z:.5f}")
+            y = 0.4 * math.sin(3 * x + phase) * math.cos(2 * z)
+            lines.append(f"v {x:.5f} {y:.5f} {z:.5f}")
     for j in range(n):
         for i in range(n):
             a = j * (n + 1) + i + 1
@@ -26,12 +27,20 @@ def terrain(triangles, size):
             lines.append(f"f {a} {b} {d}")
             lines.append(f"f {a} {d} {c}")
     width, height = size
-    return json.dumps({
-        "image": {"width": width, "height": height},
+    scene = {"image": {"width": width, "height": height}}
+    if samples != 1:
+        scene["render"] = {"samples": samples}
+    scene.update({
         "camera": {"position": [0, 6, -9], "look_at": [0, 0, 0], "fov": 50},
         "lights": [{"type": "point", "position": [-4, 8, -4]}],
         "objects": [{"type": "mesh", "obj": "\n".join(lines) + "\n"}],
-    }).encode()
+    })
+    return json.dumps(scene).encode()
+
+
+def terrain(triangles, size):
+    """The scene of about `triangles` triangles at size (width, height)."""
+    return terrain_cells(max(2, int(math.sqrt(triangles / 2))), size)
 
 
 def main():

@@ -4,7 +4,8 @@ the client directly and behind nginx (docker/nginx.conf), against the local rend
 
 For each scene: the local render on 1 and 2 threads, then the client over 1 and 2 servers,
 each run on fresh servers, so that it pays for the upload and the build of the scene
-(`tessera render --server`: hash, HEAD, PUT once a server, then tiles by id). Every image is
+(`tessera render --server`: hash, GET, PUT once a server, then tiles by id), then again on
+the same servers, which have the scene kept ("scene kept": no upload). Every image is
 checked byte for byte against the local one. The time split comes from the client's --stats:
 upload (hashing, HEAD and PUT, the servers' parse and build included), build (the servers'
 build_ms), trace and encode (the servers' X-Render-Ms and X-Encode-Ms, summed over tiles),
@@ -89,8 +90,10 @@ def median(runs):
 
 
 def over_servers(path, n, via_nginx, repeats, expected, workdir):
-    """The median of `repeats` renders, each on n fresh servers (behind nginx if asked)."""
-    runs = []
+    """The medians of `repeats` renders, each on n fresh servers (behind nginx if asked): the
+    first render there (it uploads and builds the scene), then a second one, which finds the
+    scene kept."""
+    cold, kept = [], []
     for k in range(repeats):
         servers = [Server() for _ in range(n)]
         nginx = None
@@ -100,16 +103,17 @@ def over_servers(path, n, via_nginx, repeats, expected, workdir):
                 flags = ["--server", nginx.url]
             else:
                 flags = sum((["--server", s.url] for s in servers), [])
-            out = os.path.join(workdir, f"out-{n}-{via_nginx}-{k}.png")
-            s = render([path, *flags], out)
-            s["identical"] = same_bytes(out, expected)
-            runs.append(s)
+            for runs in (cold, kept):
+                out = os.path.join(workdir, f"out-{n}-{via_nginx}-{k}.png")
+                s = render([path, *flags], out)
+                s["identical"] = same_bytes(out, expected)
+                runs.append(s)
         finally:
             if nginx:
                 nginx.stop()
             for server in servers:
                 server.stop()
-    return median(runs)
+    return median(cold), median(kept)
 
 
 def measure(name, size, repeats, nginx_too, workdir):
@@ -123,8 +127,10 @@ def measure(name, size, repeats, nginx_too, workdir):
         row[f"local_{threads}_threads_s"] = s["wall_s"]
     for via_nginx in ((False, True) if nginx_too else (False,)):
         for n in (1, 2):
-            s = over_servers(path, n, via_nginx, repeats, local_out, workdir)
-            row["runs"].append({"servers": n, "nginx": via_nginx, **s})
+            cold, kept = over_servers(path, n, via_nginx, repeats, local_out, workdir)
+            # The client's per-server reports stay under "servers"; n is "count".
+            for s, warm in ((cold, False), (kept, True)):
+                row["runs"].append({**s, "count": n, "nginx": via_nginx, "kept": warm})
     return row
 
 
@@ -141,18 +147,19 @@ def report(rows):
     for row in rows:
         one = {}
         for r in row["runs"]:
-            route = "nginx" if r["nginx"] else "direct"
-            if r["servers"] == 1:
+            route = ("nginx" if r["nginx"] else "direct") + (", scene kept" if r["kept"] else "")
+            if r["count"] == 1:
                 one[route] = r["wall_s"]
-            sent = r.get("bytes_sent_per_server", [])
+            # Through nginx the client knows one server, the balancer.
+            sent = [x["upload_bytes"] + x["request_bytes"] for x in r["servers"]]
             sent_text = ", ".join(fmt_bytes(b) for b in sent)
             tiles = r.get("tiles", 0)
-            print(f"| {row['scene']} {row['size']} | {route} | {r['servers']} |"
+            print(f"| {row['scene']} {row['size']} | {route} | {r['count']} |"
                   f" {r['wall_s']:.3f} s | {r['wall_s'] / row['local_2_threads_s']:.2f} |"
                   f" {one[route] / r['wall_s']:.2f} | {r.get('upload_s', 0):.3f} s |"
                   f" {r.get('build_s', 0):.3f} s | {r.get('trace_s', 0):.3f} s |"
                   f" {r.get('transfer_s', 0):.3f} s | {r.get('stitch_s', 0):.3f} s |"
-                  f" {tiles} | {r.get('tile_size', '')} | {sent_text} |"
+                  f" {tiles} | {r.get('tile', '')} | {sent_text} |"
                   f" {'yes' if r['identical'] else 'NO'} |")
     print()
     print("| scene | scene bytes | local 1 thread | local 2 threads |")

@@ -14,8 +14,6 @@ bodies at the same moments (at most M): it fails above M x N + M. Prints the pea
 it at a tiny size only to prove it runs.
 """
 import argparse
-import json
-import math
 import os
 import subprocess
 import sys
@@ -23,28 +21,7 @@ import threading
 import time
 import urllib.request
 
-
-def terrain(triangles, size):
-    """A scene of one height-field mesh of about `triangles` triangles, as OBJ text."""
-    n = max(2, int(math.sqrt(triangles / 2)))
-    lines = []
-    for j in range(n + 1):
-        for i in range(n + 1):
-            x, z = i / n * 10 - 5, j / n * 10 - 5
-            lines.append(f"v {x:.5f} {0.4 * math.sin(3 * x) * math.cos(2 * z):.5f} {z:.5f}")
-    for j in range(n):
-        for i in range(n):
-            a = j * (n + 1) + i + 1
-            b, c, d = a + 1, a + n + 1, a + n + 2
-            lines.append(f"f {a} {b} {d}")
-            lines.append(f"f {a} {d} {c}")
-    width, height = size
-    return json.dumps({
-        "image": {"width": width, "height": height},
-        "camera": {"position": [0, 6, -9], "look_at": [0, 0, 0], "fov": 50},
-        "lights": [{"type": "point", "position": [-4, 8, -4]}],
-        "objects": [{"type": "mesh", "obj": "\n".join(lines) + "\n"}],
-    }).encode()
+from heavy_scene import terrain  # bench/heavy_scene.py: the terrain mesh as a JSON scene
 
 
 def run_times(pid):

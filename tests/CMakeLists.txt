@@ -20,6 +20,7 @@ add_executable(renderer_tests
     renderer/scene/valid_scene_test.cpp
     renderer/scene/validate_test.cpp
     renderer/world/bundle_cull_test.cpp
+    renderer/world/bvh_identity_test.cpp
     renderer/world/bvh_test.cpp
     renderer/world/camera_test.cpp
     renderer/world/large_allocator_test.cpp

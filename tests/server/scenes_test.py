@@ -22,7 +22,6 @@ Run by ctest as:  python3 scenes_test.py TESSERA_SERVER
 import gzip
 import hashlib
 import json
-import math
 import os
 import signal
 import sys
@@ -31,6 +30,9 @@ import threading
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__)))), "bench"))
+import heavy_scene  # noqa: E402  (bench/heavy_scene.py: the terrain mesh as a JSON scene)
 from raw_http import JSON, Failure, Server, build, check, exchange, fail, wait_until  # noqa: E402
 
 SERVER = sys.argv[1]
@@ -38,25 +40,7 @@ SERVER = sys.argv[1]
 
 def terrain(n, phase=0.0, samples=1, width=64, height=48):
     """A height-field mesh of 2 n^2 triangles (about 91 bytes of World each) as OBJ text."""
-    lines = []
-    for j in range(n + 1):
-        for i in range(n + 1):
-            x, z = i / n * 10 - 5, j / n * 10 - 5
-            y = 0.4 * math.sin(3 * x + phase) * math.cos(2 * z)
-            lines.append(f"v {x:.4f} {y:.4f} {z:.4f}")
-    for j in range(n):
-        for i in range(n):
-            a = j * (n + 1) + i + 1
-            b, c, d = a + 1, a + n + 1, a + n + 2
-            lines.append(f"f {a} {b} {d}")
-            lines.append(f"f {a} {d} {c}")
-    return json.dumps({
-        "image": {"width": width, "height": height},
-        "render": {"samples": samples},
-        "camera": {"position": [0, 6, -9], "look_at": [0, 0, 0], "fov": 50},
-        "lights": [{"type": "point", "position": [-4, 8, -4]}],
-        "objects": [{"type": "mesh", "obj": "\n".join(lines) + "\n"}],
-    }).encode()
+    return heavy_scene.terrain_cells(n, (width, height), phase, samples)
 
 
 def sha(body):

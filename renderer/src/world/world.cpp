@@ -188,29 +188,39 @@ class WorldBuilder {
     // corners, or flat for none.
     void add_triangle(const std::array<std::uint32_t, 3>& corners,
                       const std::array<std::uint32_t, 3>* normals, std::uint32_t mat) {
-        const std::array<Vec3, 3> tri{vertices_[corners[0]], vertices_[corners[1]],
-                                      vertices_[corners[2]]};
+        // The corners read in place, not copied: copies of 24-byte vectors read back in
+        // 16-byte halves stalled the store buffer, once per triangle.
+        const Vec3& p0 = vertices_[corners[0]];
+        const Vec3& p1 = vertices_[corners[1]];
+        const Vec3& p2 = vertices_[corners[2]];
         // A triangle without a normal (zero area, or a cross product of its edges that over-
         // or underflows) can be neither hit nor shaded: drop it, and count it for the
         // statistics. The normal is found by unit_vector(), not normalize(): the square of a
         // cross product of 1e160 would overflow, and drop every triangle larger than 1e77.
-        const Vec3 n = cross(tri[1] - tri[0], tri[2] - tri[0]);
+        const Vec3 n = cross(p1 - p0, p2 - p0);
         const double largest = max_component(abs(n));
-        if (!(largest > 0) || !std::isfinite(largest) || !is_finite(unit_vector(n))) {
+        // Inside (2^-500, 2^500) the length neither overflows nor underflows, so the unit
+        // vector is finite and need not be made (a square root and divisions per triangle).
+        const bool in_range = largest > 0x1p-500 && largest < 0x1p500;
+        if (!in_range &&
+            (!(largest > 0) || !std::isfinite(largest) || !is_finite(unit_vector(n)))) {
             ++dropped_;
             return;
         }
-        PendingTriangle t{corners, {mat, kNoNormals, object_, 0}};
+        std::uint32_t normal_index = kNoNormals;
         if (normals) {
-            t.info.normals = static_cast<std::uint32_t>(d_->normal_corners.size());
+            normal_index = static_cast<std::uint32_t>(d_->normal_corners.size());
             d_->normal_corners.push_back(*normals);
         }
         Aabb box;
-        for (const Vec3& p : tri)
-            box.extend(p);
+        box.extend(p0);
+        box.extend(p1);
+        box.extend(p2);
         if (object_bounds_.size() <= object_) object_bounds_.resize(object_ + 1);
         object_bounds_[object_].extend(box);
-        triangles_.push_back(t);
+        PendingTriangle& t = triangles_.emplace_back();
+        t.corners = corners;
+        t.info = {mat, normal_index, object_, 0};
         add_item(box, PrimRef::make(PrimKind::triangle, triangles_.size() - 1));
     }
 
@@ -271,10 +281,12 @@ class WorldBuilder {
                 }
             }
             // Blocks hold the triangles of one object only: one anchor for all four lanes.
-            std::stable_sort(leaf_triangles.begin(), leaf_triangles.end(),
-                             [&](std::uint32_t a, std::uint32_t b) {
-                                 return triangles_[a].info.object < triangles_[b].info.object;
-                             });
+            // A leaf of one object (most leaves) is already in that order.
+            const auto by_object = [&](std::uint32_t a, std::uint32_t b) {
+                return triangles_[a].info.object < triangles_[b].info.object;
+            };
+            if (!std::is_sorted(leaf_triangles.begin(), leaf_triangles.end(), by_object))
+                std::stable_sort(leaf_triangles.begin(), leaf_triangles.end(), by_object);
             for (std::size_t k = 0; k < leaf_triangles.size();) {
                 const std::uint32_t object = triangles_[leaf_triangles[k]].info.object;
                 Triangle4 block{};
