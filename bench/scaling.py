@@ -10,7 +10,8 @@ checked byte for byte against the local one. The time split comes from the clien
 upload (hashing, HEAD and PUT, the servers' parse and build included), build (the servers'
 build_ms), trace and encode (the servers' X-Render-Ms and X-Encode-Ms, summed over tiles),
 transfer (each tile request's time less those two), stitch (decoding and pasting here); and
-the bytes sent to each server. The heavy scene is bench/heavy_scene.py's 1M-triangle terrain,
+the bytes sent to each server. whitted, soft-shadows and mesh-obj are also rendered with the
+tiling of before, 64-pixel tiles (--tile 64), for comparison in the same run. The heavy scene is bench/heavy_scene.py's 1M-triangle terrain,
 the scene of issue 20; the target is 2 servers within 1.3x of the local 2-thread wall time.
 
     bench/scaling.py --tessera build/release/client/tessera \\
@@ -89,7 +90,7 @@ def median(runs):
     return sorted(runs, key=lambda s: s["wall_s"])[len(runs) // 2]
 
 
-def over_servers(path, n, via_nginx, repeats, expected, workdir):
+def over_servers(path, n, via_nginx, repeats, expected, workdir, extra=()):
     """The medians of `repeats` renders, each on n fresh servers (behind nginx if asked): the
     first render there (it uploads and builds the scene), then a second one, which finds the
     scene kept."""
@@ -105,7 +106,7 @@ def over_servers(path, n, via_nginx, repeats, expected, workdir):
                 flags = sum((["--server", s.url] for s in servers), [])
             for runs in (cold, kept):
                 out = os.path.join(workdir, f"out-{n}-{via_nginx}-{k}.png")
-                s = render([path, *flags], out)
+                s = render([path, *flags, *extra], out)
                 s["identical"] = same_bytes(out, expected)
                 runs.append(s)
         finally:
@@ -130,7 +131,13 @@ def measure(name, size, repeats, nginx_too, workdir):
             cold, kept = over_servers(path, n, via_nginx, repeats, local_out, workdir)
             # The client's per-server reports stay under "servers"; n is "count".
             for s, warm in ((cold, False), (kept, True)):
-                row["runs"].append({**s, "count": n, "nginx": via_nginx, "kept": warm})
+                row["runs"].append({**s, "count": n, "nginx": via_nginx, "kept": warm,
+                                    "fixed": False})
+    if not nginx_too:
+        # The tiling of before (--tile auto), 64-pixel tiles, in the same run.
+        for n in (1, 2):
+            cold, _ = over_servers(path, n, False, repeats, local_out, workdir, ["--tile", "64"])
+            row["runs"].append({**cold, "count": n, "nginx": False, "kept": False, "fixed": True})
     return row
 
 
@@ -147,7 +154,8 @@ def report(rows):
     for row in rows:
         one = {}
         for r in row["runs"]:
-            route = ("nginx" if r["nginx"] else "direct") + (", scene kept" if r["kept"] else "")
+            route = ("nginx" if r["nginx"] else "direct") + (", scene kept" if r["kept"] else "") + (
+                ", 64 px tiles" if r["fixed"] else "")
             if r["count"] == 1:
                 one[route] = r["wall_s"]
             # Through nginx the client knows one server, the balancer.
@@ -178,7 +186,7 @@ def main():
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--json", help="also write the measurements here")
     ARGS = p.parse_args()
-    # (scene, size, also through nginx)
+    # (scene, size, through nginx too: else 64-pixel tiles too, the tiling of before)
     cases = [("heavy:1000000", "1920x1080", True), ("whitted", "1920x1080", False),
              ("soft-shadows", None, False), ("mesh-obj", None, False)]
     repeats = ARGS.repeats

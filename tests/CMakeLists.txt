@@ -59,14 +59,15 @@ target_compile_definitions(renderer_tests PRIVATE
     TESSERA_RENDERER_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/renderer/data")
 # Under ThreadSanitizer (the tsan preset) only what runs threads is registered: of the
 # renderer, the tiles, determinism and cancellation tests (thread pools, cancel flags), the
-# threaded BVH builds, the renders on two threads that count rays (SPD, the work estimate) and
+# threaded BVH builds (the same World on 1 and 2 threads), the OBJ reader's chunks on threads,
+# the renders on two threads that count rays (SPD, the work estimate) and
 # the PNG encoder's (bands on threads); the server's and the
 # client's tests; the server as a process; the cluster test. The rest is single-threaded and
 # runs under ASan and UBSan (the asan preset) with everything else.
 set(tsan_only_threads "")
 if(TESSERA_SANITIZER STREQUAL "thread")
     set(tsan_only_threads TEST_FILTER
-        "Tiles.*:Determinism.*:*/Determinism.*:Cancel.*:Bvh.ThreadsBuildTheSameTree:WorldThreads.*:Spd.*RayCounts*:WorkEstimate.Bounds*:PngEncoder.*")
+        "Tiles.*:Determinism.*:*/Determinism.*:Cancel.*:Bvh.ThreadsBuildTheSameTree:BvhIdentity.*:WorldThreads.*:ObjReaderParallel.*:Spd.*RayCounts*:WorkEstimate.Bounds*:PngEncoder.*")
 endif()
 gtest_discover_tests(renderer_tests DISCOVERY_TIMEOUT 60 ${tsan_only_threads})
 

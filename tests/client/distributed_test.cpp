@@ -46,11 +46,13 @@ std::vector<std::uint8_t> local(ImageFormat format, std::optional<Region> region
 // A tessera-server in this process, on a free port.
 class LocalServer {
   public:
-    LocalServer() {
+    // `scene_cache_bytes`: the budget of its kept scenes (0: the default).
+    explicit LocalServer(std::uint64_t scene_cache_bytes = 0) {
         server::ServerOptions o;
         o.port = 0;
         o.threads = 1;
         o.max_concurrent = 2;
+        if (scene_cache_bytes > 0) o.scene_cache_bytes = scene_cache_bytes;
         api_ = std::make_unique<server::HttpApi>(o, server::Examples{});
         const auto port = api_->start();
         EXPECT_TRUE(port.has_value());
@@ -180,6 +182,42 @@ TEST(Distributed, ASceneForgottenMidRenderIsUploadedAgain) {
     EXPECT_EQ(r->image, local(ImageFormat::png));
     EXPECT_EQ(r->servers[0].uploads, 2);
     EXPECT_EQ(r->retries, 0);
+}
+
+TEST(Distributed, ASceneEvictedMidRenderIsUploadedAgain) {
+    // Room for one kept scene: another client's upload mid-render evicts ours (no render holds
+    // it between two tiles of one request at a time), and our next tile finds it gone.
+    const std::uint64_t one_scene = World(scene()).info().bytes + 1024;
+    LocalServer a(one_scene * 3 / 2);
+    std::string other = kScene;
+    other.replace(other.find("\"samples\": 2"), 12, "\"samples\": 3");
+    DistributedOptions o;
+    o.servers = {a.url()};
+    o.tile_size = 16;
+    o.parallel = 1;
+    o.retries = 0;  // the 404 must not count as a failed attempt
+    std::atomic<bool> evicted{false};
+    o.on_progress = [&](const DistributedProgress& p) {
+        if (p.tiles_done == 3 && !evicted.exchange(true)) {
+            httplib::Client c(a.url());
+            const auto r = c.Put("/v1/scenes/" + scene_id(other), other, "application/json");
+            ASSERT_TRUE(r);
+            EXPECT_EQ(r->status, 201);
+            EXPECT_NE(r->body.find("\"kept\":true"), std::string::npos) << r->body;
+        }
+    };
+    const auto r = render_distributed(kScene, o);
+    ASSERT_TRUE(r.has_value()) << r.error().message;
+    EXPECT_TRUE(evicted);
+    EXPECT_EQ(r->image, local(ImageFormat::png));
+    EXPECT_EQ(r->servers[0].uploads, 2);
+    EXPECT_EQ(r->retries, 0);
+    httplib::Client c(a.url());
+    const auto metrics = c.Get("/metrics");
+    ASSERT_TRUE(metrics);
+    // Ours went for the other, then the other for ours.
+    EXPECT_NE(metrics->body.find("tessera_scene_cache_evictions_total 2"), std::string::npos)
+        << metrics->body;
 }
 
 TEST(Distributed, AServerKilledMidRenderLeavesItsTilesToTheOther) {

@@ -42,13 +42,23 @@ const std::string kBody =
     "g group\n"
     "f 1 2 3 4\n";
 
+// Under ThreadSanitizer, which looks for races rather than for the places of the cuts (and
+// makes each thread's start cost milliseconds), a few of the cuts and thread counts.
+#if defined(__SANITIZE_THREAD__)
+constexpr std::size_t kPadStep = 13;
+constexpr int kThreadCounts[] = {2, 8};
+#else
+constexpr std::size_t kPadStep = 1;
+constexpr int kThreadCounts[] = {1, 2, 3, 4, 5, 6, 7, 8};
+#endif
+
 TEST(ObjReaderParallel, MatchesTheSerialReaderWhereverChunksFall) {
     for (int copies : {1, 3}) {
         std::string body;
         for (int i = 0; i < copies; ++i)
             body += kBody;
         // Shifting the text by a comment of every length moves the cuts through every place.
-        for (std::size_t pad = 0; pad < 40; ++pad) {
+        for (std::size_t pad = 0; pad < 40; pad += kPadStep) {
             std::string text = "#";
             text.append(pad, 'x');
             text += '\n';
@@ -57,7 +67,7 @@ TEST(ObjReaderParallel, MatchesTheSerialReaderWhereverChunksFall) {
                 if (!last_newline) text.pop_back();
                 const auto serial = read_obj(text);
                 ASSERT_TRUE(serial) << serial.error().message;
-                for (int threads = 1; threads <= 8; ++threads) {
+                for (const int threads : kThreadCounts) {
                     expect_same(
                         serial, read_obj(text, threads, 0),
                         "pad " + std::to_string(pad) + ", threads " + std::to_string(threads));
@@ -71,7 +81,7 @@ TEST(ObjReaderParallel, FlatMeshesKeepNoNormals) {
     std::string text;
     for (int i = 0; i < 50; ++i)
         text += "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf -3 -2 -1\n";
-    for (int threads = 1; threads <= 8; ++threads) {
+    for (const int threads : kThreadCounts) {
         const auto parallel = read_obj(text, threads, 0);
         expect_same(read_obj(text), parallel, "threads " + std::to_string(threads));
         ASSERT_TRUE(parallel);
@@ -90,7 +100,7 @@ TEST(ObjReaderParallel, GivesTheSerialReadersErrorInAnyChunk) {
                 text += i == at ? line + '\n' : kBody;
             const auto serial = read_obj(text);
             ASSERT_FALSE(serial) << line;
-            for (int threads = 1; threads <= 8; ++threads)
+            for (const int threads : kThreadCounts)
                 expect_same(serial, read_obj(text, threads, 0), line + " at " + std::to_string(at));
         }
     }
@@ -118,7 +128,7 @@ TEST(ObjReaderParallel, AbsoluteIndicesMatchTheSerialReader) {
         text += absolute_body(12);
         const auto serial = read_obj(text);
         ASSERT_TRUE(serial) << serial.error().message;
-        for (int threads = 1; threads <= 8; ++threads)
+        for (const int threads : kThreadCounts)
             expect_same(serial, read_obj(text, threads, 0), "pad " + std::to_string(pad));
     }
 }
@@ -140,7 +150,7 @@ TEST(ObjReaderParallel, AbsoluteIndicesGiveTheSerialReadersError) {
             }
             const auto serial = read_obj(text);
             ASSERT_FALSE(serial) << bad << " at " << at;
-            for (int threads = 1; threads <= 8; ++threads)
+            for (const int threads : kThreadCounts)
                 expect_same(serial, read_obj(text, threads, 0), bad);
         }
     }
