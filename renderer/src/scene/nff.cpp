@@ -1,6 +1,6 @@
-// NFF text into a Scene (docs/nff.md), and the SPD test procedure. The reader goes line by
-// line: the spec gives every entity a fixed shape of lines, so a line with too few or too many
-// numbers is reported where it is, not several lines later.
+// NFF text into a Scene (docs/nff.md), and the SPD test procedure. An entity begins a line and
+// takes its numbers from the words that follow, on any lines, as the SPD's own readnff.c does:
+// the SPD generators write a cone's eight numbers on one line, the NFF document on three.
 #include "tessera/nff.h"
 
 #include <algorithm>
@@ -112,16 +112,6 @@ class Lines {
   public:
     explicit Lines(std::string_view text) : text_(text) {}
 
-    struct Mark {
-        std::size_t pos;
-        int number;
-    };
-    Mark mark() const { return {pos_, number_}; }
-    void reset(Mark m) {
-        pos_ = m.pos;
-        number_ = m.number;
-    }
-
     bool next(Line& line) {
         while (pos_ < text_.size()) {
             std::size_t end = text_.find('\n', pos_);
@@ -156,6 +146,37 @@ class Lines {
     std::string_view text_;
     std::size_t pos_ = 0;
     int number_ = 0;
+};
+
+// The words of the text one at a time, each with its line; a word knows whether it begins
+// its line, since an entity keyword there ends the numbers of the entity before.
+class Tokens {
+  public:
+    explicit Tokens(std::string_view text) : lines_(text) {}
+
+    // Whether a word is left; the others are valid only after it returned true.
+    bool more() {
+        while (i_ >= line_.words.size()) {
+            if (!lines_.next(line_)) {
+                line_.words.clear();
+                i_ = 0;
+                return false;
+            }
+            i_ = 0;
+        }
+        return true;
+    }
+    std::string_view peek() const { return line_.words[i_]; }
+    int line() const { return line_.number; }
+    bool line_start() const { return i_ == 0; }
+    void advance() { ++i_; }
+    // Words after the last one taken on its line (none once the file has ended).
+    std::size_t left_on_line() const { return line_.words.size() - i_; }
+
+  private:
+    Lines lines_;
+    Line line_;
+    std::size_t i_ = 0;
 };
 
 // Thrown inside the reader with the error it stops at; parse_nff() returns it.
@@ -237,12 +258,16 @@ MaterialKey key_of(const Material& m) {
 
 class Reader {
   public:
-    explicit Reader(std::string_view text) : lines_(text) {}
+    explicit Reader(std::string_view text) : tokens_(text) {}
 
     ValidScene read() {
-        Line line;
-        while (lines_.next(line))
-            entity(line);
+        while (tokens_.more()) {
+            const std::string_view word = tokens_.peek();
+            const int line = tokens_.line();
+            last_line_ = line;
+            tokens_.advance();
+            entity(word, line);
+        }
         finish();
         auto valid = validated(std::move(scene_));  // on a broken rule scene_ stays, to locate it
         if (!valid) throw Refusal{located(valid.error())};
@@ -250,8 +275,7 @@ class Reader {
     }
 
   private:
-    void entity(const Line& line) {
-        const std::string_view word = line.words[0];
+    void entity(std::string_view word, int line) {
         if (word == "v") return view(line);
         if (word == "b") return background(line);
         if (word == "l") return light(line);
@@ -261,11 +285,9 @@ class Reader {
         if (word == "p") return polygon(line, false);
         if (word == "pp") return polygon(line, true);
         if (index_in(word, kViewKeys) >= 0) {
-            fail(line.number, word,
-                 "belongs to a view: allowed only in the lines right after a 'v'");
+            fail(line, word, "belongs to a view: allowed only in the lines right after a 'v'");
         }
-        fail(line.number, word.substr(0, 40),
-             "unknown entity (expected v, b, l, f, c, s, p or pp)");
+        fail(line, word.substr(0, 40), "unknown entity (expected v, b, l, f, c, s, p or pp)");
     }
 
     // ---- reading numbers
@@ -290,84 +312,117 @@ class Reader {
         return out;
     }
 
-    // The `count` numbers of `line` from its word `first` on, into `out`; `what` names them in
-    // the message when there are more or fewer ("x y z radius").
-    static void numbers(const Line& line, std::size_t first, std::size_t count, double* out,
-                        std::string_view entity, std::string_view what, Vertex vertex = {}) {
-        const std::size_t found = line.words.size() - first;
-        if (found != count) {
-            fail(line.number, entity,
-                 vertex.prefix() + "expected " + std::to_string(count) +
-                     (count == 1 ? " number (" : " numbers (") + std::string(what) + "), found " +
-                     std::to_string(found));
+    // The words of one group of numbers, at most `most`: they run on over line ends and stop at
+    // the end of the file or at a keyword that begins a line (the next entity or view line).
+    // last_line_ follows the last word taken, where a missing number is then reported.
+    std::size_t gather(std::size_t most) {
+        std::size_t n = 0;
+        while (n < most && tokens_.more()) {
+            const std::string_view word = tokens_.peek();
+            if (tokens_.line_start() &&
+                (index_in(word, kEntities) >= 0 || index_in(word, kViewKeys) >= 0)) {
+                break;
+            }
+            words_[n] = word;
+            word_lines_[n] = last_line_ = tokens_.line();
+            ++n;
+            tokens_.advance();
         }
-        for (std::size_t i = 0; i < count; ++i)
-            out[i] = number(line.words[first + i], line.number, entity, vertex);
+        return n;
     }
 
-    static void nothing_after(const Line& line, std::string_view entity, std::string_view next) {
-        if (line.words.size() == 1) return;
-        fail(line.number, entity,
+    static std::string expected(std::size_t count, std::string_view what, std::size_t found,
+                                Vertex vertex) {
+        return vertex.prefix() + "expected " + std::to_string(count) +
+               (count == 1 ? " number (" : " numbers (") + std::string(what) + "), found " +
+               std::to_string(found);
+    }
+
+    // An entity ends with the line of its last number: words after it there are numbers too
+    // many, counted with the group they follow ("x y z radius", `found` of `count`).
+    void nothing_left(std::size_t count, std::size_t found, std::string_view entity,
+                      std::string_view what, Vertex vertex = {}) {
+        if (const std::size_t left = tokens_.left_on_line()) {
+            fail(last_line_, entity, expected(count, what, found + left, vertex));
+        }
+    }
+
+    // The `count` numbers of a group into `out`; `what` names them in the message when there
+    // are fewer, or more where `last` (the group ends its entity) ("x y z radius").
+    void numbers(std::size_t count, double* out, std::string_view entity, std::string_view what,
+                 bool last, Vertex vertex = {}) {
+        const std::size_t found = gather(count);
+        if (found != count) fail(last_line_, entity, expected(count, what, found, vertex));
+        if (last) nothing_left(count, found, entity, what, vertex);
+        parse(count, out, entity, vertex);
+    }
+
+    void parse(std::size_t count, double* out, std::string_view entity, Vertex vertex = {}) {
+        for (std::size_t i = 0; i < count; ++i)
+            out[i] = number(words_[i], word_lines_[i], entity, vertex);
+    }
+
+    void nothing_after(int line, std::string_view entity, std::string_view next) {
+        if (tokens_.left_on_line() == 0) return;
+        fail(line, entity,
              "expected nothing after '" + std::string(entity) + "' (its numbers go on the " +
-                 std::string(next) + "), found " + quote(line.words[1]));
+                 std::string(next) + "), found " + quote(tokens_.peek()));
     }
 
     // ---- entities
 
-    void view(const Line& line) {
+    void view(int line) {
         nothing_after(line, "v", "lines that follow it");
         if (view_line_) {
-            fail(line.number, "v",
+            fail(line, "v",
                  "a second view (the first is on line " + std::to_string(view_line_) + ")");
         }
-        view_line_ = line.number;
+        view_line_ = line;
         std::array<int, 6> seen{};  // line of each key, in kViewKeys order; 0: not given
         std::array<double, 3> from{}, at{}, up{}, resolution{};
         double angle = 0;
-        Line key;
         bool at_end = true;
-        while (true) {
-            const Lines::Mark before = lines_.mark();
-            if (!lines_.next(key)) break;
-            const int k = index_in(key.words[0], kViewKeys);
-            if (k < 0) {
-                lines_.reset(before);  // the next entity
+        // Each key begins a line, as an entity does; its numbers may run on over lines.
+        while (tokens_.more()) {
+            const int k = index_in(tokens_.peek(), kViewKeys);
+            if (k < 0) {  // the next entity
                 at_end = false;
                 break;
             }
+            const int key = last_line_ = tokens_.line();
+            tokens_.advance();
             const std::string_view name = kViewKeys[k];
             if (seen[k]) {
-                fail(key.number, name,
+                fail(key, name,
                      "given twice in the view (first on line " + std::to_string(seen[k]) + ")");
             }
-            seen[k] = key.number;
+            seen[k] = key;
             double hither = 0;
             switch (k) {
                 case 0:
-                    numbers(key, 1, 3, from.data(), name, "x y z");
+                    numbers(3, from.data(), name, "x y z", true);
                     break;
                 case 1:
-                    numbers(key, 1, 3, at.data(), name, "x y z");
+                    numbers(3, at.data(), name, "x y z", true);
                     break;
                 case 2:
-                    numbers(key, 1, 3, up.data(), name, "x y z");
+                    numbers(3, up.data(), name, "x y z", true);
                     break;
                 case 3:
-                    numbers(key, 1, 1, &angle, name, "degrees");
+                    numbers(1, &angle, name, "degrees", true);
                     if (!(angle > 0 && angle < 180)) {
-                        fail(key.number, name, "must be greater than 0 and less than 180 degrees",
+                        fail(key, name, "must be greater than 0 and less than 180 degrees",
                              ErrorCode::invalid_scene);
                     }
                     break;
                 case 4:
-                    numbers(key, 1, 1, &hither, name, "distance");  // read, and not used
+                    numbers(1, &hither, name, "distance", true);  // read, and not used
                     break;
                 default:
-                    numbers(key, 1, 2, resolution.data(), name, "width height");
+                    numbers(2, resolution.data(), name, "width height", true);
                     for (const double r : resolution) {
                         if (r != std::floor(r) || std::abs(r) > INT_MAX) {
-                            fail(key.number, name,
-                                 "width and height must be whole numbers of pixels");
+                            fail(key, name, "width and height must be whole numbers of pixels");
                         }
                     }
             }
@@ -379,7 +434,7 @@ class Reader {
             missing += kViewKeys[k];
         }
         if (!missing.empty()) {
-            fail(line.number, "v",
+            fail(line, "v",
                  "the view lacks " + missing +
                      (at_end ? " (the file ends)" : " (its lines must follow the 'v')"));
         }
@@ -400,26 +455,28 @@ class Reader {
             rows > 1 ? 2 * atan_degrees(tan_degrees(angle / 2) * rows / (rows - 1)) : angle;
     }
 
-    void background(const Line& line) {
+    void background(int line) {
         if (background_.line) {
-            fail(line.number, "b",
+            fail(line, "b",
                  "a second background (the first is on line " + std::to_string(background_.line) +
                      ")");
         }
         double c[3];
-        numbers(line, 1, 3, c, "b", "r g b");
-        background_ = {line.number, "b"};
+        numbers(3, c, "b", "r g b", true);
+        background_ = {line, "b"};
         scene_.render.background = {c[0], c[1], c[2]};
     }
 
-    void light(const Line& line) {
-        const std::size_t found = line.words.size() - 1;
+    void light(int line) {
+        // Up to six numbers: a seventh on the line of the sixth is one too many.
+        std::size_t found = gather(6);
+        if (found == 6) found += tokens_.left_on_line();
         if (found != 3 && found != 6) {
-            fail(line.number, "l",
+            fail(last_line_, "l",
                  "expected 3 numbers (x y z) or 6 (x y z r g b), found " + std::to_string(found));
         }
         double v[6];
-        numbers(line, 1, found, v, "l", found == 6 ? "x y z r g b" : "x y z");
+        parse(found, v, "l");
         PointLight light;
         light.position = {v[0], v[1], v[2]};
         if (found == 6) {
@@ -428,12 +485,12 @@ class Reader {
             uncoloured_.push_back(scene_.lights.size());
         }
         scene_.lights.push_back(light);
-        light_origins_.push_back({line.number, "l"});
+        light_origins_.push_back({line, "l"});
     }
 
-    void material(const Line& line) {
+    void material(int line) {
         double v[8];
-        numbers(line, 1, 8, v, "f", "r g b Kd Ks Shine T ior");
+        numbers(8, v, "f", "r g b Kd Ks Shine T ior", true);
         Material m;
         m.color = {v[0], v[1], v[2]};
         m.diffuse = v[3];
@@ -451,62 +508,61 @@ class Reader {
         if (added) {
             it->second = "f" + std::to_string(material_names_.size());
             scene_.materials.emplace(it->second, m);
-            material_lines_.emplace(it->second, line.number);
+            material_lines_.emplace(it->second, line);
         }
         current_material_ = it->second;
     }
 
-    void sphere(const Line& line) {
+    void sphere(int line) {
         double v[4];
-        numbers(line, 1, 4, v, "s", "x y z radius");
+        numbers(4, v, "s", "x y z radius", true);
         if (v[3] < 0) {
-            fail(line.number, "s",
-                 "a negative radius (visible from the inside only) is not supported",
+            fail(line, "s", "a negative radius (visible from the inside only) is not supported",
                  ErrorCode::invalid_scene);
         }
-        add_object(Sphere{{v[0], v[1], v[2]}, v[3], material_ref()}, {line.number, "s"});
+        add_object(Sphere{{v[0], v[1], v[2]}, v[3], material_ref()}, {line, "s"});
     }
 
-    // The vertex lines of a `p` or `pp` (3 or 6 numbers each), then what they make: a polygon
-    // where it is a valid one, else triangles of the running mesh.
-    void polygon(const Line& line, bool patch) {
+    // The count of a `p` or `pp`, then its vertices (3 or 6 numbers each), then what they make:
+    // a polygon where it is a valid one, else triangles of the running mesh.
+    void polygon(int line, bool patch) {
         const std::string_view entity = patch ? "pp" : "p";
-        if (line.words.size() != 2) {
-            fail(line.number, entity,
-                 "expected 1 number (the vertex count), found " +
-                     std::to_string(line.words.size() - 1));
-        }
-        const std::string_view word = line.words[1];
+        if (gather(1) != 1)
+            fail(last_line_, entity, "expected 1 number (the vertex count), found 0");
+        const std::string_view word = words_[0];
         int count = 0;
         const auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), count);
         if (ec != std::errc() || end != word.data() + word.size() || count < 3) {
-            fail(line.number, entity,
+            fail(word_lines_[0], entity,
                  "the vertex count must be a whole number of at least 3, found " + quote(word));
         }
         vertices_.clear();
         normals_.clear();
-        Line vertex;
+        const std::size_t size = patch ? 6 : 3;
+        const char* what = patch ? "x y z nx ny nz" : "x y z";
         for (int k = 0; k < count; ++k) {
-            if (!lines_.next(vertex)) {
-                fail(line.number, entity,
+            const Vertex which{k + 1, count};
+            const std::size_t found = gather(size);
+            if (found == 0 && !tokens_.more()) {
+                fail(line, entity,
                      "the file ends after " + std::to_string(k) + " of " + std::to_string(count) +
                          " vertices");
             }
-            const Vertex which{k + 1, count};
-            const char* what = patch ? "x y z nx ny nz" : "x y z";
-            if (index_in(vertex.words[0], kEntities) >= 0) {
+            if (found == 0 && index_in(tokens_.peek(), kEntities) >= 0) {
                 // The likely mistake is the count, not this line.
-                fail(vertex.number, entity,
-                     which.prefix() + "expected " + (patch ? "6" : "3") + " numbers (" + what +
-                         "), found the entity " + quote(vertex.words[0]) + " (the count on line " +
-                         std::to_string(line.number) + " is " + std::to_string(count) + ")");
+                fail(tokens_.line(), entity,
+                     which.prefix() + "expected " + std::to_string(size) + " numbers (" + what +
+                         "), found the entity " + quote(tokens_.peek()) + " (the count on line " +
+                         std::to_string(line) + " is " + std::to_string(count) + ")");
             }
+            if (found != size) fail(last_line_, entity, expected(size, what, found, which));
+            if (k + 1 == count) nothing_left(size, found, entity, what, which);
             double v[6];
-            numbers(vertex, 0, patch ? 6 : 3, v, entity, what, which);
+            parse(size, v, entity, which);
             vertices_.push_back({v[0], v[1], v[2]});
             if (patch) normals_.push_back({v[3], v[4], v[5]});
         }
-        const Origin origin{line.number, entity};
+        const Origin origin{line, entity};
         if (!patch && count > 3 && !detail::polygon_problem(vertices_)) {
             add_object(Polygon{vertices_, material_ref()}, origin);
             return;
@@ -538,25 +594,24 @@ class Reader {
 
     // An open cone or cylinder as a ring of kConeSegments quads (triangles where a radius is 0)
     // with the true surface normals at the vertices, counter-clockwise seen from outside.
-    void cone(const Line& line) {
-        nothing_after(line, "c", "two lines that follow it");
+    void cone(int line) {
         double ends[2][4];
         const char* what[2] = {"base x y z radius", "apex x y z radius"};
-        Line end;
         for (int k = 0; k < 2; ++k) {
-            if (!lines_.next(end)) {
-                fail(line.number, "c",
+            const std::size_t found = gather(4);
+            if (found == 0 && !tokens_.more()) {
+                fail(line, "c",
                      std::string("the file ends before the ") + (k == 0 ? "base" : "apex") +
                          " line");
             }
-            numbers(end, 0, 4, ends[k], "c", what[k]);
+            if (found != 4) fail(last_line_, "c", expected(4, what[k], found, {}));
+            if (k == 1) nothing_left(4, found, "c", what[k]);
+            parse(4, ends[k], "c");
         }
         const Vec3 base{ends[0][0], ends[0][1], ends[0][2]};
         const Vec3 apex{ends[1][0], ends[1][1], ends[1][2]};
         const double rb = ends[0][3], ra = ends[1][3];
-        auto refuse = [&](std::string_view why) {
-            fail(line.number, "c", why, ErrorCode::invalid_scene);
-        };
+        auto refuse = [&](std::string_view why) { fail(line, "c", why, ErrorCode::invalid_scene); };
         if (rb < 0 || ra < 0) {
             refuse("a negative radius (visible from the inside only) is not supported");
         }
@@ -574,7 +629,7 @@ class Reader {
         const Vec3 e1 = normalize(cross(u, helper));
         const Vec3 e2 = cross(u, e1);
 
-        const Origin origin{line.number, "c"};
+        const Origin origin{line, "c"};
         Mesh& mesh = running_mesh(origin);
         const auto first = static_cast<std::uint32_t>(mesh.positions.size());
         const auto first_normal = static_cast<std::uint32_t>(mesh.normals.size());
@@ -702,7 +757,10 @@ class Reader {
         return located;
     }
 
-    Lines lines_;
+    Tokens tokens_;
+    int last_line_ = 0;                      // of the last word taken
+    std::array<std::string_view, 8> words_;  // of the group being read, and their lines
+    std::array<int, 8> word_lines_{};
     Scene scene_;
     std::vector<Vec3> vertices_, normals_;  // of the polygon being read, reused
     std::vector<std::uint32_t> normal_index_;

@@ -411,14 +411,14 @@ TEST(NffReader, SyntaxErrorsNameTheLineAndEntity) {
         {"p 4\n0 0 0\n1 0 0\n", 1, "line 1 (p): the file ends after 2 of 4 vertices"},
         {"pp 3\n", 1, "line 1 (pp): the file ends after 0 of 3 vertices"},
         {"p\n", 1, "line 1 (p): expected 1 number (the vertex count), found 0"},
-        {"p 3 0 0 0\n", 1, "line 1 (p): expected 1 number (the vertex count), found 4"},
+        {"p 3 0 0 0\n", 1, "line 1 (p): the file ends after 1 of 3 vertices"},
         {"p 2\n0 0 0\n1 0 0\n", 1,
          "line 1 (p): the vertex count must be a whole number of at least 3, found '2'"},
         {"pp 3.5\n", 1,
          "line 1 (pp): the vertex count must be a whole number of at least 3, found '3.5'"},
         {"p x\n", 1,
          "line 1 (p): the vertex count must be a whole number of at least 3, found 'x'"},
-        {"p 3\n0 0 0\n# note\n1 0\n0 1 0\n", 4,
+        {"p 3\n0 0 0\n# note\n1 0\ns 0 0 0 1\n", 4,
          "line 4 (p): vertex 2 of 3: expected 3 numbers (x y z), found 2"},
         {"pp 3\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0\n", 4,
          "line 4 (pp): vertex 3 of 3: expected 6 numbers (x y z nx ny nz), found 3"},
@@ -427,9 +427,7 @@ TEST(NffReader, SyntaxErrorsNameTheLineAndEntity) {
          "on line 1 is 3)"},
         {"c\n0 0 0 1\n", 1, "line 1 (c): the file ends before the apex line"},
         {"c\n", 1, "line 1 (c): the file ends before the base line"},
-        {"c 0 0 0 1\n", 1,
-         "line 1 (c): expected nothing after 'c' (its numbers go on the two "
-         "lines that follow it), found '0'"},
+        {"c 0 0 0 1\n", 1, "line 1 (c): the file ends before the apex line"},
         {"c\n0 0 0 1\n0 1 0\n", 3, "line 3 (c): expected 4 numbers (apex x y z radius), found 3"},
     };
     for (const SyntaxCase& c : cases) {
@@ -438,6 +436,99 @@ TEST(NffReader, SyntaxErrorsNameTheLineAndEntity) {
         EXPECT_EQ(e.line, c.line) << c.text;
         EXPECT_EQ(e.message, c.message) << c.text;
         EXPECT_EQ(e.path, "") << c.text;
+    }
+}
+
+// ---- numbers on any lines, as the SPD's readnff.c reads them
+
+void expect_same_meshes(const Scene& a, const Scene& b) {
+    const auto ma = objects_of<Mesh>(a), mb = objects_of<Mesh>(b);
+    ASSERT_EQ(ma.size(), mb.size());
+    for (std::size_t i = 0; i < ma.size(); ++i) {
+        EXPECT_EQ(ma[i].positions, mb[i].positions);
+        EXPECT_EQ(ma[i].normals, mb[i].normals);
+        EXPECT_EQ(ma[i].triangles, mb[i].triangles);
+        EXPECT_EQ(ma[i].normal_indices, mb[i].normal_indices);
+        EXPECT_EQ(material_name(ma[i].material), material_name(mb[i].material));
+    }
+}
+
+TEST(NffReader, TheSpdOneLineConeAndCylinderReadAsTheThreeLineForm) {
+    // lib_output_cylcone in the SPD's libpr2.c writes all eight numbers after the `c`.
+    const Scene cone = parse_ok("f 1 0 0 1 0 1 0 1\nc 0 0 0 1 0 1 0 0.5\n");
+    const Scene cylinder = parse_ok("c 0 0 0 1 0 1 0 1\n");
+    ASSERT_EQ(objects_of<Mesh>(cone).size(), 1u);
+    EXPECT_EQ(objects_of<Mesh>(cone)[0].positions.size(), 64u);
+    expect_same_meshes(cone, parse_ok("f 1 0 0 1 0 1 0 1\nc\n0 0 0 1\n0 1 0 0.5\n"));
+    expect_same_meshes(cylinder, parse_ok("c\n0 0 0 1\n0 1 0 1\n"));
+    expect_same_meshes(cylinder, parse_ok("c 0 0 0\n1 0 1\n# between\n0 1\n"));
+}
+
+TEST(NffReader, PolygonVerticesMayShareOneLine) {
+    const Scene lines = parse_ok("p 4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n");
+    for (const char* text : {"p 4 0 0 0 1 0 0 1 1 0 0 1 0\n", "p 4\n0 0 0 1 0 0 1 1 0 0 1 0\n",
+                             "p\n4 0 0 0 1 0\n0 1 1 0 0 1 0\n"}) {
+        const auto polygons = objects_of<Polygon>(parse_ok(text));
+        ASSERT_EQ(polygons.size(), 1u) << text;
+        EXPECT_EQ(polygons[0].vertices, objects_of<Polygon>(lines).at(0).vertices) << text;
+    }
+    expect_same_meshes(parse_ok("pp 3 0 0 0 0 0 1 1 0 0 0 0 1 0 1 0 0 0 1\n"),
+                       parse_ok("pp 3\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n"));
+}
+
+TEST(NffReader, ASphereLightMaterialAndViewMaySpanLines) {
+    const auto spheres = objects_of<Sphere>(parse_ok("s 1 2\n3 0.5\ns\n4\n5\n6\n7\n"));
+    ASSERT_EQ(spheres.size(), 2u);
+    EXPECT_EQ(spheres[0].center, (Vec3{1, 2, 3}));
+    EXPECT_EQ(spheres[0].radius, 0.5);
+    EXPECT_EQ(spheres[1].center, (Vec3{4, 5, 6}));
+    EXPECT_EQ(spheres[1].radius, 7);
+
+    const Scene s = parse_ok(
+        "v\nfrom 1 2\n-5\nat 0 1 0\nup 0 1 0\nangle\n45\nresolution 512\n256\n"
+        "l 1 2 3\n0.5 0.25 1\nl 4 5 6\nf 1 1 1\n1 0 1 0 1\ns 0 0 0 1\n");
+    const Scene one_line = parse_ok(std::string(kView) +
+                                    "l 1 2 3 0.5 0.25 1\nl 4 5 6\nf 1 1 1 1 0 1 0 1\ns 0 0 0 1\n");
+    EXPECT_EQ(s.camera.position, one_line.camera.position);
+    EXPECT_EQ(s.camera.fov, one_line.camera.fov);
+    EXPECT_EQ(s.image.width, 512);
+    EXPECT_EQ(s.image.height, 256);
+    ASSERT_EQ(s.lights.size(), 2u);
+    EXPECT_EQ(std::get<PointLight>(s.lights[0]).color, (Color{0.5, 0.25, 1}));
+    EXPECT_EQ(std::get<PointLight>(s.lights[1]).position, (Vec3{4, 5, 6}));
+    EXPECT_EQ(std::get<PointLight>(s.lights[1]).intensity,
+              std::get<PointLight>(one_line.lights[1]).intensity);
+    ASSERT_EQ(s.materials.size(), 1u);
+    EXPECT_EQ(s.materials.at("f1").shininess, one_line.materials.at("f1").shininess);
+}
+
+TEST(NffReader, RunOnNumbersErrorsNameTheLineOfTheBadOrMissingWord) {
+    const SyntaxCase cases[] = {
+        // Missing at the end of the file: the line of the last word, comments after it aside.
+        {"s 0 0\n0\n", 2, "line 2 (s): expected 4 numbers (x y z radius), found 3"},
+        {"s 0 0\n0\n# the end\n\n", 2, "line 2 (s): expected 4 numbers (x y z radius), found 3"},
+        {"c 0 0 0 1 0 1\n0\n", 2, "line 2 (c): expected 4 numbers (apex x y z radius), found 3"},
+        {"p 3 0 0 0 1 0 0\n0 1\n", 2,
+         "line 2 (p): vertex 3 of 3: expected 3 numbers (x y z), found 2"},
+        {"l 1 2 3\n4\n", 2, "line 2 (l): expected 3 numbers (x y z) or 6 (x y z r g b), found 4"},
+        // Missing before the next entity: the line where the numbers stop.
+        {"c 0 0 0 1\n0 1\ns 0 0 0 1\n", 2,
+         "line 2 (c): expected 4 numbers (apex x y z radius), found 2"},
+        {"v\nfrom 0 0\nat 0 0 0\n", 2, "line 2 (from): expected 3 numbers (x y z), found 2"},
+        // A word that is not a number: its own line.
+        {"s 0 0\n0 x\n", 2, "line 2 (s): 'x' is not a number"},
+        {"c 0 0 0 1\n0 1 zero 0.5\n", 2, "line 2 (c): 'zero' is not a number"},
+        {"p 3\n0 0 0 1 0 0\n0 1 q\n", 3, "line 3 (p): vertex 3 of 3: 'q' is not a number"},
+        // Too many: counted on the line of the last number; an entity begins a line.
+        {"c 0 0 0 1 0 1 0 0.5 9\n", 1,
+         "line 1 (c): expected 4 numbers (apex x y z radius), found 5"},
+        {"s 0 0\n0 1 s 1 1 1 1\n", 2, "line 2 (s): expected 4 numbers (x y z radius), found 9"},
+    };
+    for (const SyntaxCase& c : cases) {
+        const SceneError e = parse_error(c.text);
+        EXPECT_EQ(e.code, ErrorCode::malformed_nff) << c.text;
+        EXPECT_EQ(e.line, c.line) << c.text;
+        EXPECT_EQ(e.message, c.message) << c.text;
     }
 }
 
