@@ -151,12 +151,14 @@ class Reader {
         reserve_huge(mesh_.positions, bytes / 32);
         reserve_huge(mesh_.triangles, bytes / 32);
     }
-    // The same for a chunk of a parallel read, each array at least large enough for huge
-    // pages (untouched capacity costs no memory).
+    // The same for a chunk of a parallel read: a chunk of a megabyte or more gets arrays at
+    // least large enough for huge pages (untouched capacity costs no memory). A small one
+    // gets its guess alone, so that many small reads (the tests', under AddressSanitizer,
+    // which poisons every byte of a block) do not each take megabytes.
     void reserve_for_chunk(std::size_t bytes) {
-        constexpr std::size_t kMin = 3 * kHugePageBytes;
-        reserve_huge(mesh_.positions, std::max(bytes / 32, kMin / sizeof(Vec3)));
-        reserve_huge(mesh_.triangles, std::max(bytes / 32, kMin / sizeof(Index3)));
+        const std::size_t floor = bytes >= kHugePageBytes / 2 ? 3 * kHugePageBytes : 0;
+        reserve_huge(mesh_.positions, std::max(bytes / 32, floor / sizeof(Vec3)));
+        reserve_huge(mesh_.triangles, std::max(bytes / 32, floor / sizeof(Index3)));
     }
 
     // The mesh read, as read_obj() hands it out (for a chunk: before joining).
