@@ -34,6 +34,7 @@ add_library(tessera_renderer STATIC
     src/trace/work_estimate.cpp
     src/image/image.cpp
     src/image/image_io.cpp
+    src/image/png_deflate.cpp
     src/image/png_encoder.cpp
 )
 add_library(tessera::renderer ALIAS tessera_renderer)

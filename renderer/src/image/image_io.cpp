@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "image/bands.h"
 #include "image/png_encoder.h"
 
 #if defined(__GNUC__)
@@ -230,25 +231,31 @@ std::vector<std::uint8_t> encode_png(const Rgb8Image& image, int threads) {
     if (image.rgb.size() != stride * static_cast<std::size_t>(image.height)) {
         throw std::invalid_argument("encode_png: pixel count does not match the size");
     }
-    return detail::encode_png_rows(
-        image.width, image.height,
-        [&](int y, std::uint8_t*) {
-            return image.rgb.data() + stride * static_cast<std::size_t>(y);
-        },
-        encoding_threads(threads));
+    return detail::encode_png_rgb(image.rgb.data(), image.width, image.height,
+                                  encoding_threads(threads));
 }
 
-// Converted row by row inside the bands, so that the conversion shares their threads and
-// its bytes are filtered while still in cache.
+// Converted in bands of rows on the encoder's threads: one thread's conversion of 1920x1080
+// would be a third of the encoding.
 std::vector<std::uint8_t> encode_png(const Image& image, Transfer transfer, int threads) {
+    if (image.width() <= 0 || image.height() <= 0) {
+        throw std::invalid_argument("encode_png: empty image");
+    }
     const std::size_t stride = static_cast<std::size_t>(image.width()) * 3;
-    return detail::encode_png_rows(
-        image.width(), image.height(),
-        [&](int y, std::uint8_t* scratch) {
-            to_8bit(image.data() + stride * static_cast<std::size_t>(y), stride, scratch, transfer);
-            return static_cast<const std::uint8_t*>(scratch);
-        },
-        encoding_threads(threads));
+    constexpr int kRowsPerBand = 64;
+    std::vector<std::uint8_t> rgb(stride * static_cast<std::size_t>(image.height()));
+    struct NoState {};
+    detail::run_in_bands<NoState>(
+        (image.height() + kRowsPerBand - 1) / kRowsPerBand, encoding_threads(threads),
+        [&](NoState&, int band) {
+            const std::size_t y0 = static_cast<std::size_t>(band) * kRowsPerBand;
+            const std::size_t y1 =
+                std::min<std::size_t>(y0 + kRowsPerBand, static_cast<std::size_t>(image.height()));
+            to_8bit(image.data() + stride * y0, stride * (y1 - y0), rgb.data() + stride * y0,
+                    transfer);
+        });
+    return detail::encode_png_rgb(rgb.data(), image.width(), image.height(),
+                                  encoding_threads(threads));
 }
 
 }  // namespace tessera

@@ -99,14 +99,7 @@ Rgb8Image test_pixels(int width, int height) {
 }
 
 std::vector<std::uint8_t> encode_with(const Rgb8Image& image, unsigned threads) {
-    const std::size_t stride = static_cast<std::size_t>(image.width) * 3;
-    return detail::encode_png_rows(
-        image.width, image.height,
-        [&](int y, std::uint8_t* scratch) {
-            std::memcpy(scratch, &image.rgb[stride * y], stride);  // rows through the scratch
-            return static_cast<const std::uint8_t*>(scratch);
-        },
-        threads);
+    return detail::encode_png_rgb(image.rgb.data(), image.width, image.height, threads);
 }
 
 TEST(PngEncoder, BandsDecodeStrictlyAndTheBytesDoNotDependOnTheThreads) {
@@ -115,7 +108,7 @@ TEST(PngEncoder, BandsDecodeStrictlyAndTheBytesDoNotDependOnTheThreads) {
     const std::vector<std::uint8_t> one = encode_with(image, 1);
     int idats = 0;
     EXPECT_EQ(strict_decode(one, image.width, image.height, &idats), image.rgb);
-    EXPECT_EQ(idats, 5);  // four bands and the Adler-32 trailer
+    EXPECT_EQ(idats, 1);  // stb_image_write's one IDAT, the four bands' stream inside
     for (unsigned threads : {2u, 3u, 8u}) {
         EXPECT_EQ(encode_with(image, threads), one) << threads << " threads";
     }
@@ -132,13 +125,13 @@ TEST(PngEncoder, OneBandAndRowsWiderThanABand) {
         const std::vector<std::uint8_t> png = encode_with(image, 2);
         int idats = 0;
         EXPECT_EQ(strict_decode(png, width, height, &idats), image.rgb) << width << "x" << height;
-        // A band per row when a row is over 1 MiB; otherwise these are one band.
-        EXPECT_EQ(idats, (width == 400000 ? height : 1) + 1) << width << "x" << height;
+        // A band per row when a row is over 1 MiB (the 400000-wide one); one IDAT always.
+        EXPECT_EQ(idats, 1) << width << "x" << height;
     }
 }
 
 TEST(PngEncoder, FloatImagesAreTheirEightBitBytesEncoded) {
-    // Over several bands, so that the rows converted inside the bands are checked too.
+    // Over several bands of conversion and of deflate.
     Image image(900, 1000);
     for (int y = 0; y < image.height(); ++y) {
         for (int x = 0; x < image.width(); ++x) {
@@ -151,7 +144,7 @@ TEST(PngEncoder, FloatImagesAreTheirEightBitBytesEncoded) {
         EXPECT_EQ(png, encode_png(bytes));
         int idats = 0;
         EXPECT_EQ(strict_decode(png, image.width(), image.height(), &idats), bytes.rgb);
-        EXPECT_GT(idats, 2);
+        EXPECT_EQ(idats, 1);
     }
 }
 
