@@ -25,6 +25,7 @@ constexpr std::string_view kProgramHelp =
     "  tessera render SCENE --tiles N --index I -o TILE [--server URL]\n"
     "  tessera stitch SCENE -o OUT TILE...\n"
     "  tessera validate SCENE\n"
+    "  tessera scene MODEL > scene.json\n"
     "  tessera COMMAND --help\n"
     "  tessera --help | --version\n"
     "\n"
@@ -32,9 +33,11 @@ constexpr std::string_view kProgramHelp =
     "  render     render SCENE to an image file, here or over servers\n"
     "  stitch     put tiles rendered with --tiles N --index I together\n"
     "  validate   check SCENE and report the first error\n"
+    "  scene      write the scene that frames MODEL, for editing\n"
     "\n"
     "SCENE is a JSON scene file (docs/scene-format.md), an NFF file (docs/nff.md: a name\n"
-    "ending in .nff, or text starting with an NFF entity), or - for standard input.\n"
+    "ending in .nff, or text starting with an NFF entity), or - for standard input; or a\n"
+    "model (.obj, .ply, ...), rendered framed: camera, key light and floor (tessera scene).\n"
     "Exit status: 0 done, 1 the work failed (unreadable input, unwritable output, out of\n"
     "memory), 2 bad usage or an invalid scene.\n";
 
@@ -88,6 +91,17 @@ constexpr std::string_view kRenderHelp =
     "For a batch scheduler (one task a tile):\n"
     "  --tiles N --index I  render tile I (0-based) of N, bands of rows, to OUT; its\n"
     "                       description goes to OUT.json for tessera stitch\n"
+    "  -h, --help           print this help\n";
+
+constexpr std::string_view kSceneHelp =
+    "Usage: tessera scene MODEL > scene.json\n"
+    "\n"
+    "Writes to standard output the scene a quick look renders (tessera render MODEL -o OUT):\n"
+    "MODEL (an OBJ, PLY, ... file) framed by a camera at a three-quarter view of its\n"
+    "bounding box, a key light and a floor under it. The scene names MODEL by its path as\n"
+    "given, relative to the working directory: write the scene there, or edit the path.\n"
+    "\n"
+    "Options:\n"
     "  -h, --help           print this help\n";
 
 constexpr std::string_view kValidateHelp =
@@ -414,6 +428,27 @@ Expected<Command, UsageError> parse_validate(std::span<const std::string_view> a
     return Command{std::move(v)};
 }
 
+Expected<Command, UsageError> parse_scene(std::span<const std::string_view> args) {
+    ArgCursor in(args, "tessera scene");
+    SceneArgs a;
+    while (in.next()) {
+        if (!in.is_option()) {
+            if (!a.model.empty()) {
+                return in.error("more than one model given (" + quoted(a.model) + " and " +
+                                quoted(in.positional()) + ")");
+            }
+            a.model = std::string(in.positional());
+            continue;
+        }
+        if (in.name() == "-h" || in.name() == "--help") {
+            return Command{ShowText{std::string(kSceneHelp)}};
+        }
+        return in.error("unknown option " + std::string(in.name()));
+    }
+    if (a.model.empty()) return in.error("no model given");
+    return Command{std::move(a)};
+}
+
 }  // namespace
 
 Expected<Command, UsageError> parse_command_line(std::span<const std::string_view> args) {
@@ -430,6 +465,7 @@ Expected<Command, UsageError> parse_command_line(std::span<const std::string_vie
     if (first == "render") return parse_render(rest);
     if (first == "validate") return parse_validate(rest);
     if (first == "stitch") return parse_stitch(rest);
+    if (first == "scene") return parse_scene(rest);
     if (first.starts_with("-")) return fail("unknown option " + std::string(first));
     return fail("unknown command " + quoted(first));
 }

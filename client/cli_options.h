@@ -51,7 +51,12 @@ struct ValidateArgs {
     std::string scene;  // a path, or "-" for standard input
 };
 
-using Command = std::variant<ShowText, RenderArgs, ValidateArgs, StitchArgs>;
+// `tessera scene MODEL`: the scene that frames a model, on standard output.
+struct SceneArgs {
+    std::string model;  // a path to an OBJ, PLY, ... file
+};
+
+using Command = std::variant<ShowText, RenderArgs, ValidateArgs, StitchArgs, SceneArgs>;
 
 struct UsageError {
     std::string message;     // the whole line, program and subcommand first

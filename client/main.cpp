@@ -20,6 +20,7 @@
 #include "tessera/client/batch_tile.h"
 #include "tessera/client/distributed.h"
 #include "tessera/client/stitch.h"
+#include "tessera/client/terminal_text.h"
 #include "tessera/image_io.h"
 #include "tessera/nff.h"
 #include "tessera/render.h"
@@ -34,13 +35,31 @@ double ms_since(std::chrono::steady_clock::time_point start) {
         .count();
 }
 
+// What reading the scene replaced or left out (tessera/scene.h, SceneWarning), one line each.
+// A server's words are escaped: a hostile one must not write to the terminal (terminal_text.h).
+void print_warnings(const std::string& scene_path, const std::vector<SceneWarning>& warnings,
+                    bool from_server = false) {
+    const std::string name = display_name(scene_path);
+    for (const SceneWarning& w : warnings) {
+        const std::string path = from_server ? escape_for_terminal(w.path) : w.path;
+        const std::string message = from_server ? escape_for_terminal(w.message) : w.message;
+        std::fprintf(stderr, "tessera: warning: %s: %s%s%s\n", name.c_str(), path.c_str(),
+                     path.empty() ? "" : ": ", message.c_str());
+    }
+}
+
+void print_warnings(const std::string& scene_path, const Scene& scene) {
+    print_warnings(scene_path, scene.warnings);
+}
+
 void print_stats(const RenderStats& s, const WorldInfo& info, double encode_ms,
                  const Image& image) {
     const double rays_per_second = s.ms > 0 ? static_cast<double>(s.rays()) / (s.ms / 1000) : 0;
     std::fprintf(stderr,
                  "{\"ms\":%.3f,\"samples\":%llu,\"camera_rays\":%llu,\"camera_hits\":%llu,"
                  "\"shadow_rays\":%llu,\"reflection_rays\":%llu,\"refraction_rays\":%llu,"
-                 "\"triangles_dropped\":%llu,\"rays\":%llu,\"rays_per_second\":%.0f,"
+                 "\"triangles_dropped\":%llu,\"normals_replaced\":%llu,\"rays\":%llu,"
+                 "\"rays_per_second\":%.0f,"
                  "\"build_ms\":%.3f,\"encode_ms\":%.3f,\"threads\":%d,\"width\":%d,"
                  "\"height\":%d}\n",
                  s.ms, static_cast<unsigned long long>(s.samples),
@@ -50,6 +69,7 @@ void print_stats(const RenderStats& s, const WorldInfo& info, double encode_ms,
                  static_cast<unsigned long long>(s.reflection_rays),
                  static_cast<unsigned long long>(s.refraction_rays),
                  static_cast<unsigned long long>(s.triangles_dropped),
+                 static_cast<unsigned long long>(s.normals_replaced),
                  static_cast<unsigned long long>(s.rays()), rays_per_second, info.build_ms,
                  encode_ms, s.threads, image.width(), image.height());
 }
@@ -117,7 +137,7 @@ Expected<std::optional<Region>, std::string> region_for(const RenderArgs& args, 
 
 // The image (or tile) rendered over servers, from the scene's text alone: the servers parse
 // it and say its size.
-Rendered render_over_servers(const RenderArgs& args, const std::string& text) {
+Rendered render_over_servers(const RenderArgs& args, const SceneForServers& scene) {
     DistributedOptions o;
     o.servers = args.servers;
     o.tile_size = args.tile_size;
@@ -141,13 +161,20 @@ Rendered render_over_servers(const RenderArgs& args, const std::string& text) {
     o.on_progress = [&bar](const DistributedProgress& p) {
         bar.update(p.tiles_done, p.tiles_total, p.rays, p.seconds);
     };
-    auto result = render_distributed(text, o);
+    auto result = render_distributed(scene.text, scene.files, o);
     bar.finish();
     if (!result) {
         if (InterruptGuard::signal() != 0) die_of_signal(InterruptGuard::signal());
         const DistributedError& e = result.error();
         throw Failure{e.invalid_scene || e.usage ? kExitUsage : kExitFailed,
                       "tessera render: " + e.message};
+    }
+    // The servers read the scene: their warnings are the ones a local render would print.
+    print_warnings(args.scene, result->warnings, /*from_server=*/true);
+    if (result->warnings_more > 0) {
+        std::fprintf(stderr, "tessera: warning: %s: %llu more warnings the server did not list\n",
+                     display_name(args.scene).c_str(),
+                     static_cast<unsigned long long>(result->warnings_more));
     }
     // Retries are reported, not hidden: the image is complete, but servers failed.
     for (const std::string& line : result->retry_log) {
@@ -196,11 +223,12 @@ int run_render(const RenderArgs& args) {
     // Here the scene is parsed and checked before any work; over servers it is only read: the
     // servers validate it and say its size.
     std::optional<SceneInput> in;
-    std::string text;
+    SceneForServers text;
     int width = 0, height = 0;
     std::optional<Region> region;
     if (args.servers.empty()) {
         in = load_scene(args.scene, args.threads);
+        print_warnings(args.scene, in->scene.scene());
         if (args.spd) {
             // Before the region check: the procedure makes the image a pixel larger each way.
             auto spd = validated(spd_procedure(std::move(in->scene).release()));
@@ -213,7 +241,7 @@ int run_render(const RenderArgs& args) {
         if (!chosen) throw Failure{kExitUsage, "tessera render: " + chosen.error()};
         region = *chosen;
     } else {
-        text = read_scene_text(args.scene);
+        text = read_scene_for_servers(args.scene, args.threads);
     }
     if (args.output == "-" && ::isatty(STDOUT_FILENO)) {
         throw Failure{kExitUsage,
@@ -238,7 +266,7 @@ int run_render(const RenderArgs& args) {
     }
     commit_unless_interrupted(output, bytes);
     if (sidecar) {
-        const TileIdentity id{scene_hash(in ? in->text : text),
+        const TileIdentity id{scene_hash(in ? in->text : text.text),
                               *args.tiles,
                               *args.index,
                               width,
@@ -253,6 +281,7 @@ int run_render(const RenderArgs& args) {
 
 int run_stitch(const StitchArgs& args) {
     const SceneInput in = load_scene(args.scene);
+    print_warnings(args.scene, in.scene.scene());
     if (args.output == "-" && ::isatty(STDOUT_FILENO)) {
         throw Failure{kExitUsage, "tessera stitch: not writing an image to a terminal"};
     }
@@ -267,9 +296,35 @@ int run_stitch(const StitchArgs& args) {
 int run_validate(const ValidateArgs& args) {
     const SceneInput in = load_scene(args.scene);
     const Scene& scene = in.scene.scene();
+    print_warnings(args.scene, scene);
     std::printf("%s: ok (%dx%d, %zu objects, %zu lights)\n", display_name(args.scene).c_str(),
                 scene.image.width, scene.image.height, scene.objects.size(), scene.lights.size());
     return 0;
+}
+
+// The scene that frames a model, on standard output, naming the model by its path as given
+// (relative to the working directory, where the scene is meant to be written).
+int run_scene(const SceneArgs& args) {
+    std::string reference = args.model;
+    while (reference.starts_with("./"))
+        reference.erase(0, 2);
+    const bool outside = reference.starts_with("/") || reference == ".." ||
+                         reference.starts_with("../") ||
+                         reference.find("/../") != std::string::npos;
+    if (outside) {
+        throw Failure{kExitUsage,
+                      "tessera scene: " + args.model +
+                          ": a scene names its files by paths inside its own folder; run "
+                          "tessera scene in a folder that holds the model (or above it)"};
+    }
+    std::vector<SceneWarning> warnings;
+    const std::string text = framed_scene_text(args.model, reference, 0, &warnings);
+    // Of the model itself: its pointer in the scene read to frame it is not the one written.
+    for (SceneWarning& w : warnings)
+        w.path.clear();
+    print_warnings(args.model, warnings);
+    std::fputs(text.c_str(), stdout);
+    return std::fflush(stdout) == 0 ? 0 : kExitFailed;
 }
 
 int run(const Command& command) {
@@ -281,6 +336,7 @@ int run(const Command& command) {
         return run_render(*render_args);
     if (const auto* stitch_args = std::get_if<StitchArgs>(&command))
         return run_stitch(*stitch_args);
+    if (const auto* scene_args = std::get_if<SceneArgs>(&command)) return run_scene(*scene_args);
     return run_validate(std::get<ValidateArgs>(command));
 }
 

@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "tessera/client/disk_files.h"
+#include "tessera/client/quick_look.h"
 #include "tessera/huge_pages.h"
 #include "tessera/nff.h"
 
@@ -34,6 +36,10 @@ std::string read_all(int fd, const std::string& name, std::size_t size_hint = 0)
         }
         text.append(buffer, static_cast<std::size_t>(n));
     }
+}
+
+bool has_extension_nff(const std::string& path) {
+    return path.size() >= 4 && (path.ends_with(".nff") || path.ends_with(".NFF"));
 }
 
 }  // namespace
@@ -77,12 +83,60 @@ std::string describe(const std::string& name, const SceneError& e) {
     return name + ": " + e.message;
 }
 
-SceneInput load_scene(const std::string& path, int threads) {
-    std::string text = read_scene_text(path);
+namespace {
+
+// Parses `text` (named `name`, the files it names read under `folder`), or throws Failure
+// naming `shown`.
+SceneInput parse_input(std::string text, const std::string& name, const std::string& folder,
+                       const std::string& shown, int threads) {
+    DiskFiles disk(folder);
     // JSON or NFF, by the file's extension or else by its first word.
-    auto parsed = parse_valid_scene_text(text, path, threads);
-    if (!parsed) throw Failure{kExitUsage, describe(display_name(path), parsed.error())};
-    return {std::move(text), std::move(parsed).value()};
+    auto parsed = parse_valid_scene_text(text, name, threads, disk.files());
+    if (!parsed) throw Failure{kExitUsage, describe(shown, parsed.error())};
+    return {std::move(text), disk.read(), std::move(parsed).value()};
+}
+
+std::string base_name(const std::string& path) {
+    const std::size_t slash = path.rfind('/');
+    return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+}  // namespace
+
+std::string framed_scene_text(const std::string& model, const std::string& reference, int threads,
+                              std::vector<SceneWarning>* warnings) {
+    // The model alone first, for its bounds; its file is read from disk once more below.
+    const std::string folder = folder_of_scene(model);
+    const SceneInput alone =
+        parse_input(model_only_scene_json(base_name(model)), "", folder, model, threads);
+    if (warnings) *warnings = alone.scene.scene().warnings;
+    const auto bounds = mesh_bounds(alone.scene.scene());
+    if (!bounds) throw Failure{kExitUsage, model + ": no triangles to look at"};
+    return framed_scene_json(*bounds, reference);
+}
+
+SceneInput load_scene(const std::string& path, int threads) {
+    if (path != "-" && is_model_path(path)) {
+        // The quick look: the framed scene beside the model, naming it by its file name.
+        std::string text = framed_scene_text(path, base_name(path), threads);
+        return parse_input(std::move(text), "", folder_of_scene(path), path, threads);
+    }
+    return parse_input(read_scene_text(path), path, folder_of_scene(path), display_name(path),
+                       threads);
+}
+
+SceneForServers read_scene_for_servers(const std::string& path, int threads) {
+    if (path == "-" || !is_model_path(path)) {
+        std::string text = read_scene_text(path);
+        if (has_extension_nff(path) || looks_like_nff(text) || !may_name_files(text)) {
+            return {std::move(text), {}};
+        }
+        SceneInput in =
+            parse_input(std::move(text), path, folder_of_scene(path), display_name(path), threads);
+        return {std::move(in.text), std::move(in.files)};
+    }
+    SceneInput in = load_scene(path, threads);
+    return {std::move(in.text), std::move(in.files)};
 }
 
 // World refuses only scenes that parse_scene would have refused; reported the same way.

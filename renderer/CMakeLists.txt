@@ -9,12 +9,18 @@ add_library(tessera_renderer STATIC
     src/scene/error.cpp
     src/scene/json_reader.cpp
     src/scene/long_strings.cpp
+    src/scene/mesh_file.cpp
     src/scene/mesh_transform.cpp
+    src/scene/mtl_reader.cpp
     src/scene/nff.cpp
+    src/scene/face_triangulation.cpp
     src/scene/obj_reader.cpp
+    src/scene/ply_reader.cpp
+    src/scene/relative_path.cpp
     src/scene/scene.cpp
     src/scene/scene_defaults.cpp
     src/scene/scene_json.cpp
+    src/scene/texture_reader.cpp
     src/scene/validate.cpp
     src/world/bundle_cull.cpp
     src/world/bvh.cpp

@@ -11,6 +11,7 @@ packages=(
     chromium              # the browser of the web page's tests (tests/e2e), driven headless
     nginx-light python3-yaml  # the balancer of tests/distributed, and its files' test
     clang-format          # the format check of the sources (tests/format_check.sh)
+    assimp-testmodels     # real-world OBJ files for tests/renderer/scene/assimp_obj_test.cpp
 )
 # The web page's tests run under Node with npm (playwright-core from the npm registry, no
 # browser download): Debian's nodejs and npm, only where no node is installed at all (a newer

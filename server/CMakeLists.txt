@@ -3,7 +3,7 @@
 # byte arrays at build time, so that GET / needs no file beside the server. index.html first
 # (it is "/"); a file not listed here is not served. The page needs no npm to build.
 set(TESSERA_WEB_FILES index.html style.css favicon.svg app.js editor.js json-text.js chart.js
-    api.js auth.js event-stream.js)
+    api.js auth.js event-stream.js model-files.js)
 list(TRANSFORM TESSERA_WEB_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/web/ OUTPUT_VARIABLE web_paths)
 string(JOIN "," web_list ${TESSERA_WEB_FILES})
 add_custom_command(
@@ -30,6 +30,7 @@ add_library(tessera_server STATIC
     job_json.cpp
     jobs.cpp
     metrics.cpp
+    multipart_body.cpp
     options.cpp
     origin_check.cpp
     render_pool.cpp
@@ -37,6 +38,7 @@ add_library(tessera_server STATIC
     scene_cache.cpp
     stack_trim.cpp
     tokens.cpp
+    warnings_answer.cpp
     watchdog.cpp)
 add_library(tessera::server ALIAS tessera_server)
 target_include_directories(tessera_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -44,8 +46,8 @@ target_include_directories(tessera_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Debian's cpp-httplib is built with OpenSSL support and links it.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(tessera_server
-    PUBLIC tessera::renderer PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Boost::headers
-           Threads::Threads
+    PUBLIC tessera::renderer tessera_scene_id PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json
+           Boost::headers Threads::Threads
     PRIVATE OpenSSL::Crypto tessera_warnings)
 target_compile_definitions(tessera_server PRIVATE
     TESSERA_SOURCE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"

@@ -158,6 +158,10 @@ ApiError scene_and_body(std::string_view id) {
                     "?scene=, or the scene without it)");
 }
 
+ApiError bad_part(std::string_view name, std::string_view why) {
+    return make(400, "bad_part", "part \"" + std::string(name) + "\": " + std::string(why));
+}
+
 ApiError client_closed() {
     // nginx's "client closed request": the client went away before the answer.
     return make(499, "client_closed", "the client closed the connection before the answer");

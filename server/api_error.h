@@ -56,6 +56,9 @@ ApiError bad_scene_id(std::string_view id);
 ApiError scene_hash_mismatch(std::string_view id, std::string_view computed);
 ApiError scene_not_found(std::string_view id);
 ApiError scene_and_body(std::string_view id);
+// A multipart body's part that cannot be taken (a name that is no relative path, a part
+// given twice, no "scene" part): 400, the part named.
+ApiError bad_part(std::string_view name, std::string_view why);
 ApiError client_closed();  // only for the log and metrics: nobody is left to read it
 // Something that should not happen. `what` (a library's message, which can name files or
 // internals) goes only to standard error, under a short id; the client gets that id alone.

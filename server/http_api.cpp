@@ -18,6 +18,7 @@
 #include "job_json.h"
 #include "jobs.h"
 #include "metrics.h"
+#include "multipart_body.h"
 #include "origin_check.h"
 #include "parse_budget.h"
 #include "request_checks.h"
@@ -27,6 +28,7 @@
 #include "tessera/scene_defaults.h"
 #include "tessera/version.h"
 #include "tokens.h"
+#include "warnings_answer.h"
 #include "web_assets.h"
 
 namespace tessera::server {
@@ -266,8 +268,7 @@ struct HttpApi::Impl {
                                                           const ContentReader& reader);
     // Parses, checks and builds an uploaded scene: what SceneCache::upload runs once.
     Expected<std::shared_ptr<const KeptScene>, ApiError> build_scene(const std::string& id,
-                                                                     std::string_view body,
-                                                                     std::string_view content_type);
+                                                                     const SceneBody& body);
     Expected<std::shared_ptr<Job>, ApiError> find_job(const Request& req);
 
     const ServerOptions options;
@@ -537,23 +538,23 @@ void HttpApi::Impl::add_routes() {
 namespace {
 
 // The body, read up to the limit, its bytes taken from `share` (of the body budget) as they
-// arrive. A request without Content-Length or chunked encoding has no body (RFC 9112); this
-// version would otherwise wait for the connection to close.
-Expected<std::string, ApiError> read_body(const Request& req, const ContentReader& reader,
-                                          std::uint64_t limit, int timeout_s,
-                                          ParseBudget::Share& share) {
-    if (req.is_multipart_form_data()) {
-        return Unexpected{bad_request(
-            "multipart/form-data bodies are not taken: send the scene itself as the body "
-            "(curl --data-binary @scene.json)")};
-    }
+// arrive: the scene itself, or a multipart body's scene and files (multipart_body.h), the
+// limit applying to all of its parts together. A request without Content-Length or chunked
+// encoding has no body (RFC 9112); this version would otherwise wait for the connection to
+// close.
+Expected<SceneBody, ApiError> read_body(const Request& req, const ContentReader& reader,
+                                        std::uint64_t limit, int timeout_s,
+                                        ParseBudget::Share& share) {
     const std::string encoding = req.get_header_value("Transfer-Encoding");
     const bool chunked = encoding.find("chunked") != std::string::npos;
     if (!has_body(req)) {
         t_trace.body_read = true;
-        return std::string{};
+        return SceneBody{};
     }
-    std::string body;
+    const bool multipart = req.is_multipart_form_data();
+    SceneBody body;
+    body.content_type = req.get_header_value("Content-Type");
+    MultipartCollector parts;
     // The size the body will have, when it says so: its share is then taken at once.
     std::size_t expected = 0;
     if (!chunked && !req.has_header("Content-Encoding")) {
@@ -571,7 +572,8 @@ Expected<std::string, ApiError> read_body(const Request& req, const ContentReade
     bool over = false;
     bool refused = false;
     std::size_t received = 0;
-    const bool ok = reader([&](const char* data, std::size_t length) {
+    std::size_t held = 0;  // bytes kept, of all parts
+    const auto take = [&](const char* data, std::size_t length) {
         // Counted after decompression too (Content-Encoding: gzip), so a small compressed
         // body cannot unpack into a huge one.
         received += length;
@@ -582,26 +584,45 @@ Expected<std::string, ApiError> read_body(const Request& req, const ContentReade
         // A body refused its share is read to its end and dropped, so that its client, still
         // sending, gets the 503 rather than a reset connection.
         if (refused) return true;
-        const std::size_t total = body.size() + length;
+        const std::size_t total = held + length;
         if (total > kFreeBodyBytes + share.bytes()) {
             const std::size_t want =
-                std::max({total, expected, body.size() + kBodyShareStep}) - kFreeBodyBytes;
+                std::max({total, expected, held + kBodyShareStep}) - kFreeBodyBytes;
             if (!share.grow_to(std::min<std::size_t>(want, limit), wait_until)) {
                 refused = true;
-                std::string().swap(body);
+                std::string().swap(body.scene);
+                parts.drop();
                 return true;
             }
             // In huge pages: a large scene's 4 KiB page faults cost more than its parse.
-            if (expected > 0 && body.capacity() < expected) reserve_huge(body, expected);
+            if (!multipart && expected > 0 && body.scene.capacity() < expected) {
+                reserve_huge(body.scene, expected);
+            }
         }
-        body.append(data, length);
+        held = total;
+        if (multipart) return parts.append(data, length);
+        body.scene.append(data, length);
         return true;
-    });
+    };
+    const bool ok = multipart
+                        ? reader(
+                              [&](const httplib::MultipartFormData& part) {
+                                  return parts.begin(part.name, part.filename, part.content_type);
+                              },
+                              take)
+                        : reader(take);
     if (over) return Unexpected{body_too_large(0, limit)};
     if (!ok && BoundedServer::timed_out()) return Unexpected{request_timeout(timeout_s)};
+    if (!ok && parts.error()) return Unexpected{*parts.error()};
+    if (!ok && multipart) {
+        return Unexpected{bad_request(
+            "the multipart/form-data body could not be read to its end (its boundary, or a "
+            "part's headers: see docs/http-api.md \"Files\")")};
+    }
     if (!ok) return Unexpected{bad_request("the body could not be read to its end")};
     t_trace.body_read = true;
     if (refused) return Unexpected{bodies_busy(1)};
+    if (multipart) return std::move(parts).finish();
     return body;
 }
 
@@ -621,6 +642,9 @@ void write_image(Response& res, const JobImage& image, std::shared_ptr<void> hol
     res.status = 200;
     res.set_header("Cache-Control", "no-store");
     if (image.status.stats) set_stats_headers(res, *image.status.stats, image.status.encode_ms);
+    if (image.status.warnings && !image.status.warnings->empty()) {
+        res.set_header(std::string(kWarningsHeader), warnings_header(*image.status.warnings));
+    }
     const auto bytes = image.bytes;
     res.set_content_provider(bytes->size(), std::string(image_media_type(image.status.format)),
                              [bytes, hold](std::size_t offset, std::size_t length, DataSink& sink) {
@@ -648,7 +672,7 @@ Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(const Reque
         const auto kept = scenes.find(query->scene, t_trace.owner);
         if (!kept) return Unexpected{scene_not_found(query->scene)};
         return check_kept_render_request(std::move(query).value(), kept->world, kept->cost,
-                                         kept->transfer, options.limits);
+                                         kept->transfer, options.limits, kept->warnings);
     }
     // The share taken while reading is kept through the parse, grown to the whole body (the
     // bytes read without a share included).
@@ -659,9 +683,9 @@ Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(const Reque
     if (!share.grow_to(body->size(), Clock::now() + kParseWait)) {
         return Unexpected{bodies_busy(1)};
     }
-    auto checked =
-        check_render_request(std::move(query).value(), *body, req.get_header_value("Content-Type"),
-                             options.limits, options.threads);
+    auto checked = check_render_request(std::move(query).value(), body->scene, body->content_type,
+                                        options.limits, options.threads, body->files);
+    if (checked) metrics.count_scene_warnings(checked->warnings.size());
     // The JSON tree is freed by now, but glibc keeps the pages of its many small blocks in
     // this thread's arena: without a trim, every worker that once read a large scene would
     // keep that peak resident, and the budget would bound nothing.
@@ -670,8 +694,8 @@ Expected<RenderRequest, ApiError> HttpApi::Impl::read_render_request(const Reque
 }
 
 Expected<std::shared_ptr<const KeptScene>, ApiError> HttpApi::Impl::build_scene(
-    const std::string& id, std::string_view body, std::string_view content_type) {
-    auto scene = parse_scene_body(body, content_type, options.threads);
+    const std::string& id, const SceneBody& body) {
+    auto scene = parse_scene_body(body.scene, body.content_type, options.threads, body.files);
     if (!scene) return Unexpected{scene.error()};
     if (auto refused = check_scene_limits(scene->scene(), options.limits)) {
         return Unexpected{*refused};
@@ -683,6 +707,8 @@ Expected<std::shared_ptr<const KeptScene>, ApiError> HttpApi::Impl::build_scene(
     kept->transfer = render.transfer;
     kept->samples = render.adaptive ? render.adaptive->max_samples : render.samples;
     kept->lights = scene->scene().lights.size();
+    kept->warnings = scene->scene().warnings;
+    metrics.count_scene_warnings(kept->warnings.size());
     auto world = jobs.build_world(*scene);
     if (!world) return Unexpected{world.error()};
     kept->world = std::move(world).value();
@@ -702,12 +728,10 @@ void HttpApi::Impl::upload_scene(const Request& req, Response& res, const Conten
     if (!share.grow_to(body->size(), Clock::now() + kParseWait)) {
         return write_error(res, bodies_busy(1));
     }
-    const std::string computed = scene_id_of(*body);
+    const std::string computed = scene_id_of(body->scene, body->files);
     if (id.empty()) id = computed;
     if (id != computed) return write_error(res, scene_hash_mismatch(id, computed));
-    auto uploaded = scenes.upload(id, t_trace.owner, [&] {
-        return build_scene(id, *body, req.get_header_value("Content-Type"));
-    });
+    auto uploaded = scenes.upload(id, t_trace.owner, [&] { return build_scene(id, *body); });
     if (body->size() >= kTrimAfterBytes) ::malloc_trim(0);  // see read_render_request
     if (!uploaded) return write_error(res, uploaded.error());
     res.set_header("Location", "/v1/scenes/" + id);
@@ -750,12 +774,14 @@ void HttpApi::Impl::submit_job(const Request& req, Response& res, const ContentR
     const std::shared_ptr<Job> job = *started;
     const std::string url = "/v1/jobs/" + job->id();
     res.set_header("Location", url);
-    write_json(res, 202,
-               {{"id", job->id()},
-                {"status", url},
-                {"image", url + "/image"},
-                {"events", url + "/events"},
-                {"state", state_name(job->status().state)}});
+    const JobStatus status = job->status();
+    nlohmann::json answer = {{"id", job->id()},
+                             {"status", url},
+                             {"image", url + "/image"},
+                             {"events", url + "/events"},
+                             {"state", state_name(status.state)}};
+    add_warnings(answer, status.warnings ? *status.warnings : std::vector<SceneWarning>{});
+    write_json(res, 202, answer);
 }
 
 Expected<std::shared_ptr<Job>, ApiError> HttpApi::Impl::find_job(const Request& req) {

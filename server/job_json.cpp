@@ -1,5 +1,7 @@
 #include "job_json.h"
 
+#include "warnings_answer.h"
+
 namespace tessera::server {
 
 nlohmann::json status_json(const JobStatus& s, std::string_view id) {
@@ -25,6 +27,7 @@ nlohmann::json status_json(const JobStatus& s, std::string_view id) {
         j["samples"] = s.stats->samples;
     }
     if (s.error) j["error"] = error_object(*s.error);
+    add_warnings(j, s.warnings ? *s.warnings : std::vector<SceneWarning>{});
     return j;
 }
 

@@ -1,6 +1,6 @@
 // The JSON form of a job's status, as GET /v1/jobs/ID answers it and the last event of its
 // stream carries it: {"state", "progress", "tiles_done", "tiles_total", "elapsed_ms",
-// "error"?, ...} (docs/http-api.md).
+// "error"?, ..., "warnings"} (docs/http-api.md).
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -54,6 +54,7 @@ Job::Job(std::string id, RenderRequest request, bool keep_progress, Metrics& met
       keep_progress_(keep_progress),
       metrics_(metrics),
       request_(std::move(request)),
+      warnings_(std::make_shared<const std::vector<SceneWarning>>(std::move(request_.warnings))),
       transfer_(request_.world ? request_.transfer : request_.scene.scene().render.transfer),
       tiles_total_(tile_count(request_.region)) {}
 
@@ -70,6 +71,7 @@ JobStatus Job::status_locked() const {
     s.encode_ms = encode_ms_;
     s.region = request_.region;
     s.format = request_.query.format;
+    s.warnings = warnings_;
     return s;
 }
 

@@ -55,6 +55,8 @@ struct JobStatus {
     double encode_ms = 0;              // encoding the final image, once done
     Region region;                     // the pixels it renders (its image's size)
     ImageFormat format = ImageFormat::png;
+    // Its scene's warnings (RenderRequest::warnings), shared: never changed once accepted.
+    std::shared_ptr<const std::vector<SceneWarning>> warnings;
 };
 
 // The job's image: final once it is done; before that, the tiles done so far on black.
@@ -127,6 +129,7 @@ class Job : public std::enable_shared_from_this<Job> {
     mutable std::mutex mutex_;
     mutable std::condition_variable changed_;  // a tile finished, or the job ended
     RenderRequest request_;                    // its scene is released once the World is built
+    const std::shared_ptr<const std::vector<SceneWarning>> warnings_;
     Transfer transfer_ = Transfer::srgb;
     JobState state_ = JobState::queued;
     StopReason stop_reason_ = StopReason::none;

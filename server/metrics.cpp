@@ -68,6 +68,11 @@ void Metrics::count_image_encode() {
     ++image_encodes_;
 }
 
+void Metrics::count_scene_warnings(std::size_t warnings) {
+    const std::lock_guard lock(mutex_);
+    scene_warnings_ += warnings;
+}
+
 std::string Metrics::text(const Gauges& gauges) const {
     const std::lock_guard lock(mutex_);
     std::string out;
@@ -104,6 +109,11 @@ std::string Metrics::text(const Gauges& gauges) const {
     header(out, "tessera_job_image_encodes_total", "counter",
            "Snapshots encoded of images of jobs not yet ended (at most one a second a job).");
     out += "tessera_job_image_encodes_total " + std::to_string(image_encodes_) + "\n";
+
+    header(out, "tessera_scene_warnings_total", "counter",
+           "Warnings of the scenes read from request bodies (a normal replaced, a statement "
+           "ignored, a part not named), as the answers carry them.");
+    out += "tessera_scene_warnings_total " + std::to_string(scene_warnings_) + "\n";
 
     header(out, "tessera_renders_accepted_total", "counter",
            "Renders and jobs accepted (given a slot or a place in the queue).");

@@ -52,6 +52,10 @@ class Metrics {
     // One encode of an unfinished job's image (its snapshot, see jobs.h).
     void count_image_encode();
 
+    // The warnings of one scene read from a request's body (a render, a job, an upload that
+    // builds); a render of a kept scene by id reads nothing and counts nothing.
+    void count_scene_warnings(std::size_t warnings);
+
     // The exposition text.
     std::string text(const Gauges& gauges) const;
 
@@ -64,6 +68,7 @@ class Metrics {
     double render_seconds_sum_ = 0;
     std::uint64_t rays_ = 0;
     std::uint64_t image_encodes_ = 0;
+    std::uint64_t scene_warnings_ = 0;
 };
 
 }  // namespace tessera::server

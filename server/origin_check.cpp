@@ -4,16 +4,11 @@
 #include <cctype>
 #include <charconv>
 
+#include "ascii_lower.h"
+
 namespace tessera::server {
 
 namespace {
-
-std::string lower(std::string_view text) {
-    std::string out(text);
-    std::transform(out.begin(), out.end(), out.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return out;
-}
 
 // A Host header or an origin's authority split into its name and port ("" when none):
 // "[::1]:8080" -> "[::1]", "8080".
@@ -27,10 +22,10 @@ Authority split_authority(std::string_view text) {
     const std::size_t colon = text.rfind(':');
     const std::size_t bracket = text.rfind(']');
     if (colon != std::string_view::npos && (bracket == std::string_view::npos || colon > bracket)) {
-        a.name = lower(text.substr(0, colon));
+        a.name = ascii_lower(text.substr(0, colon));
         a.port = std::string(text.substr(colon + 1));
     } else {
-        a.name = lower(text);
+        a.name = ascii_lower(text);
     }
     return a;
 }
@@ -66,7 +61,7 @@ ApiError cross_origin(std::string message) {
 }  // namespace
 
 bool is_loopback_address(std::string_view host) {
-    const std::string name = lower(host);
+    const std::string name = ascii_lower(host);
     return name == "localhost" || name == "::1" || name == "[::1]" || is_ipv4_loopback(name);
 }
 
@@ -76,7 +71,7 @@ std::optional<ApiError> check_host(std::string_view host_header,
     const Authority host = split_authority(host_header);
     if (names_loopback(host.name)) return std::nullopt;
     for (const std::string& name : allowed) {
-        if (lower(name) == host.name) return std::nullopt;
+        if (ascii_lower(name) == host.name) return std::nullopt;
     }
     ApiError e;
     e.status = 400;
@@ -92,7 +87,7 @@ std::optional<ApiError> check_origin(std::string_view method, std::string_view o
                                      std::string_view fetch_site, std::string_view host_header) {
     if (method != "POST" && method != "PUT" && method != "DELETE" && method != "PATCH")
         return std::nullopt;
-    const std::string site = lower(fetch_site);
+    const std::string site = ascii_lower(fetch_site);
     if (site == "cross-site" || site == "same-site") {
         return cross_origin("Sec-Fetch-Site: " + site +
                             ": a page of another origin may not change anything here");

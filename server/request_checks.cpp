@@ -7,6 +7,8 @@
 #include <variant>
 #include <vector>
 
+#include "ascii_lower.h"
+#include "multipart_body.h"
 #include "scene_cache.h"
 #include "tessera/nff.h"
 #include "tessera/scene_json.h"
@@ -23,10 +25,7 @@ std::string media_type(std::string_view content_type) {
         type.remove_prefix(1);
     while (!type.empty() && std::isspace(static_cast<unsigned char>(type.back())))
         type.remove_suffix(1);
-    std::string lower(type);
-    std::transform(lower.begin(), lower.end(), lower.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return lower;
+    return ascii_lower(type);
 }
 
 // A region= value, refused with the text and the reason.
@@ -131,14 +130,25 @@ std::optional<ApiError> check_content_length(std::string_view content_length,
 }
 
 Expected<ValidScene, ApiError> parse_scene_body(std::string_view body,
-                                                std::string_view content_type, int threads) {
+                                                std::string_view content_type, int threads,
+                                                const std::map<std::string, std::string>& files) {
     const std::string type = media_type(content_type);
+    PartFiles parts(files);
+    const SceneFiles read = parts.files();
     Expected<ValidScene, SceneError> parsed =
         type == "text/x-nff" || type == "application/x-nff" ? parse_valid_nff(body)
-        : type == "application/json"                        ? parse_valid_scene(body, threads)
-                                     : parse_valid_scene_text(body, "", threads);
+        : type == "application/json"                        ? parse_valid_scene(body, threads, read)
+                                     : parse_valid_scene_text(body, "", threads, read);
     if (!parsed) return Unexpected{scene_refused(parsed.error())};
-    return std::move(parsed).value();
+    const std::vector<std::string> unreferenced = parts.unreferenced();
+    if (unreferenced.empty()) return std::move(parsed).value();
+    // Rare (a client sends what its scene names): the scene is validated again with them.
+    Scene scene = std::move(parsed).value().release();
+    for (const std::string& name : unreferenced)
+        scene.warnings.push_back({"", unreferenced_part_warning(name)});
+    auto warned = validated(std::move(scene));
+    if (!warned) return Unexpected{scene_refused(warned.error())};
+    return std::move(warned).value();
 }
 
 namespace {
@@ -237,16 +247,17 @@ std::optional<ApiError> check_region(const RenderQuery& query, const ImageSpec& 
                        std::to_string(image.width) + "x" + std::to_string(image.height) + " image");
 }
 
-Expected<RenderRequest, ApiError> check_render_request(RenderQuery query, std::string_view body,
-                                                       std::string_view content_type,
-                                                       const Limits& limits, int threads) {
-    auto scene = parse_scene_body(body, content_type, threads);
+Expected<RenderRequest, ApiError> check_render_request(
+    RenderQuery query, std::string_view body, std::string_view content_type, const Limits& limits,
+    int threads, const std::map<std::string, std::string>& files) {
+    auto scene = parse_scene_body(body, content_type, threads, files);
     if (!scene) return Unexpected{scene.error()};
     const ImageSpec& image = scene->scene().image;
     if (auto refused = check_region(query, image)) return Unexpected{*refused};
     if (auto refused = check_limits(scene->scene(), query, limits)) return Unexpected{*refused};
     const Region region = query.region.value_or(Region{0, 0, image.width, image.height});
     RenderRequest request;
+    request.warnings = scene->scene().warnings;
     request.scene = std::move(scene).value();
     request.query = std::move(query);
     request.region = region;
@@ -256,13 +267,14 @@ Expected<RenderRequest, ApiError> check_render_request(RenderQuery query, std::s
 Expected<RenderRequest, ApiError> check_kept_render_request(RenderQuery query,
                                                             std::shared_ptr<const World> world,
                                                             const SceneCost& cost,
-                                                            Transfer transfer,
-                                                            const Limits& limits) {
+                                                            Transfer transfer, const Limits& limits,
+                                                            std::vector<SceneWarning> warnings) {
     if (auto refused = check_region(query, cost.image)) return Unexpected{*refused};
     if (auto refused = check_region_limits(cost, query, limits)) return Unexpected{*refused};
     RenderRequest request;
     request.world = std::move(world);
     request.transfer = transfer;
+    request.warnings = std::move(warnings);
     request.region = query.region.value_or(Region{0, 0, cost.image.width, cost.image.height});
     request.query = std::move(query);
     return request;

@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "api_error.h"
 #include "options.h"
@@ -58,8 +59,11 @@ std::optional<ApiError> check_content_length(std::string_view content_length,
 // application/json, and otherwise whichever the text looks like (docs/http-api.md).
 // The scene is validated once, here: the World built from it trusts the proof. A mesh's OBJ
 // text is read on up to `threads` threads (the server's --threads; 0: one per hardware thread).
-Expected<ValidScene, ApiError> parse_scene_body(std::string_view body,
-                                                std::string_view content_type, int threads = 1);
+// The files it names are read from `files` (a multipart body's parts, multipart_body.h),
+// never from disk; a part it does not name is reported in the scene's warnings.
+Expected<ValidScene, ApiError> parse_scene_body(
+    std::string_view body, std::string_view content_type, int threads = 1,
+    const std::map<std::string, std::string>& files = {});
 
 // What the limits that depend on the region need of a scene, kept beside a built World so
 // that a render of a kept scene is checked by the same code as one that sends the scene.
@@ -94,20 +98,22 @@ struct RenderRequest {
     RenderQuery query;
     Region region;      // the pixels to render: the query's region or the whole image
     std::string owner;  // the digest of the token that asked (tokens.h); "" without tokens
+    // What reading the scene replaced or left out (the kept scene's, for a render by id): the
+    // answer carries them (warnings_answer.h).
+    std::vector<SceneWarning> warnings;
 };
 
-// The checks after the body is read: the scene (parsed on up to `threads` threads, as above),
+// The checks after the body is read: the scene (parsed on up to `threads` threads, with its
+// `files`, as above),
 // its region, then the limits.
-Expected<RenderRequest, ApiError> check_render_request(RenderQuery query, std::string_view body,
-                                                       std::string_view content_type,
-                                                       const Limits& limits, int threads = 1);
+Expected<RenderRequest, ApiError> check_render_request(
+    RenderQuery query, std::string_view body, std::string_view content_type, const Limits& limits,
+    int threads = 1, const std::map<std::string, std::string>& files = {});
 
 // The checks of a render of a kept scene (no body): its region, then the limits that depend
-// on it; the others were checked when it was uploaded.
-Expected<RenderRequest, ApiError> check_kept_render_request(RenderQuery query,
-                                                            std::shared_ptr<const World> world,
-                                                            const SceneCost& cost,
-                                                            Transfer transfer,
-                                                            const Limits& limits);
+// on it; the others were checked when it was uploaded. Its `warnings` go with the request.
+Expected<RenderRequest, ApiError> check_kept_render_request(
+    RenderQuery query, std::shared_ptr<const World> world, const SceneCost& cost, Transfer transfer,
+    const Limits& limits, std::vector<SceneWarning> warnings = {});
 
 }  // namespace tessera::server

@@ -2,7 +2,8 @@
 
 #include <new>
 
-#include "tokens.h"
+#include "tessera/client/scene_id.h"
+#include "warnings_answer.h"
 
 namespace tessera::server {
 
@@ -14,21 +15,23 @@ bool is_scene_id(std::string_view id) {
     return true;
 }
 
-std::string scene_id_of(std::string_view bytes) {
-    return hex(sha256(bytes));
+std::string scene_id_of(std::string_view bytes, const std::map<std::string, std::string>& files) {
+    return client::scene_id(bytes, files);
 }
 
 nlohmann::json kept_scene_json(const KeptScene& scene, bool kept) {
     const WorldInfo& info = scene.world->info();
-    return {{"id", scene.id},
-            {"width", scene.cost.image.width},
-            {"height", scene.cost.image.height},
-            {"triangles", info.triangles},
-            {"build_ms", info.build_ms},
-            {"bytes", info.bytes},
-            {"kept", kept},
-            {"samples", scene.samples},
-            {"lights", scene.lights}};
+    nlohmann::json answer = {{"id", scene.id},
+                             {"width", scene.cost.image.width},
+                             {"height", scene.cost.image.height},
+                             {"triangles", info.triangles},
+                             {"build_ms", info.build_ms},
+                             {"bytes", info.bytes},
+                             {"kept", kept},
+                             {"samples", scene.samples},
+                             {"lights", scene.lights}};
+    add_warnings(answer, scene.warnings);
+    return answer;
 }
 
 SceneCache::SceneCache(std::uint64_t budget_bytes) : budget_(budget_bytes) {}
@@ -85,7 +88,9 @@ Expected<SceneCache::Upload, ApiError> SceneCache::upload(const std::string& id,
 
 bool SceneCache::keep_locked(const std::string& id, const std::string& owner,
                              const std::shared_ptr<const KeptScene>& scene) {
-    const std::uint64_t need = scene->world->info().bytes + kEntryBytes;
+    std::uint64_t need = scene->world->info().bytes + kEntryBytes;
+    for (const SceneWarning& w : scene->warnings)
+        need += sizeof w + w.path.size() + w.message.size();
     if (need > budget_) return false;
     // The least recently used first; a scene whose World a render (or an answer being made)
     // holds is passed over.

@@ -17,6 +17,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "api_error.h"
 #include "metrics.h"
@@ -26,9 +27,11 @@
 
 namespace tessera::server {
 
-// A scene id: the lowercase hex SHA-256 of the scene's bytes, 64 digits.
+// A scene id: 64 lowercase hex digits, the SHA-256 of the scene's bytes, or with files of
+// the scene and its files (tessera/client/scene_id.h, the client's very function).
 bool is_scene_id(std::string_view id);
-std::string scene_id_of(std::string_view bytes);
+std::string scene_id_of(std::string_view bytes,
+                        const std::map<std::string, std::string>& files = {});
 
 // A scene built: its World, and what answers and the checks of its renders need.
 struct KeptScene {
@@ -38,10 +41,12 @@ struct KeptScene {
     Transfer transfer = Transfer::srgb;
     int samples = 1;  // camera samples per pixel at most (render.samples, or adaptive max)
     std::size_t lights = 0;
+    // What reading it replaced or left out: its answers and every render of it by id say so.
+    std::vector<SceneWarning> warnings;
 };
 
 // The scene as the API answers it: {"id", "width", "height", "triangles", "build_ms",
-// "bytes", "kept", "samples", "lights"}.
+// "bytes", "kept", "samples", "lights", "warnings"} (warnings_answer.h).
 nlohmann::json kept_scene_json(const KeptScene& scene, bool kept);
 
 class SceneCache {

@@ -12,10 +12,13 @@ endif()
 add_executable(renderer_tests
     renderer/cluttered_scene.cpp
     renderer/core/portable_math_test.cpp
+    renderer/scene/assimp_obj_test.cpp
     renderer/scene/long_strings_test.cpp
+    renderer/scene/mesh_file_test.cpp
     renderer/scene/nff_test.cpp
     renderer/scene/obj_reader_parallel_test.cpp
     renderer/scene/obj_reader_test.cpp
+    renderer/scene/ply_reader_test.cpp
     renderer/scene/scene_json_test.cpp
     renderer/scene/valid_scene_test.cpp
     renderer/scene/validate_test.cpp
@@ -121,8 +124,10 @@ add_executable(client_tests
     client/distributed_test.cpp
     client/fake_scene_server.cpp
     client/hostile_server_test.cpp
+    client/scene_files_test.cpp
     client/scene_id_test.cpp
     client/scene_upload_test.cpp
+    client/server_warnings_test.cpp
     client/stitch_test.cpp
     client/terminal_text_test.cpp
     client/tile_answer_test.cpp

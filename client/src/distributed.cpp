@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "build_check.h"
+#include "multipart_request.h"
 #include "scene_info.h"
 #include "tessera/client/scene_id.h"
 #include "tessera/client/terminal_text.h"
@@ -145,9 +146,15 @@ struct SmallAnswer {
 
 class Scheduler {
   public:
-    Scheduler(std::string_view scene_text, const DistributedOptions& o)
-        : text_(scene_text), o_(o), builds_(o.allow_mixed_builds), upload_locks_(o.servers.size()) {
+    Scheduler(std::string_view scene_text, const SceneFileParts& files, const DistributedOptions& o)
+        : text_(scene_text),
+          files_(files),
+          o_(o),
+          builds_(o.allow_mixed_builds),
+          upload_locks_(o.servers.size()) {
         content_type_ = looks_like_nff(text_) ? "text/x-nff" : "application/json";
+        // With files, every request that carries the scene carries them too, as multipart.
+        if (!files_.empty()) multipart_.emplace(text_, content_type_, files_);
         in_flight_.assign(o.servers.size(), 0);
         down_until_.assign(o.servers.size(), Clock::time_point{});
         backoff_.assign(o.servers.size(), 0.0);
@@ -160,7 +167,7 @@ class Scheduler {
     Expected<DistributedResult, DistributedError> run() {
         start_ = Clock::now();
         if (cancelled()) return Unexpected{DistributedError{false, false, "cancelled"}};
-        id_ = scene_id(text_);
+        id_ = scene_id(text_, files_);
         result_.scene_id = id_;
         auto info = prepare();
         if (!info) return Unexpected{info.error()};
@@ -502,6 +509,17 @@ class Scheduler {
     // The scene as the request's body, streamed from the text itself: a copy of tens of MB
     // (its pages faulted in) costs more than sending it.
     void attach_scene(httplib::Request& req) const {
+        if (multipart_) {
+            req.content_length_ = multipart_->size();
+            req.content_provider_ = [this](std::size_t offset, std::size_t length,
+                                           httplib::DataSink& sink) {
+                return multipart_->write(
+                    offset, std::min<std::size_t>(length, 1 << 20),
+                    [&sink](const char* d, std::size_t n) { return sink.write(d, n); });
+            };
+            req.set_header("Content-Type", multipart_->content_type());
+            return;
+        }
         req.content_length_ = text_.size();
         req.content_provider_ = [this](std::size_t offset, std::size_t length,
                                        httplib::DataSink& sink) {
@@ -586,7 +604,19 @@ class Scheduler {
             result_.servers[server].version = a.version;
             result_.servers[server].build = a.build;
         }
+        add_warnings_locked(*info);
         return info;
+    }
+
+    // The scene's warnings a server gave, those not given before (by it or another).
+    void add_warnings_locked(const SceneInfo& info) {
+        for (const SceneWarning& w : info.warnings) {
+            const bool known = std::any_of(
+                result_.warnings.begin(), result_.warnings.end(),
+                [&w](const SceneWarning& k) { return k.path == w.path && k.message == w.message; });
+            if (!known) result_.warnings.push_back(w);
+        }
+        result_.warnings_more = std::max(result_.warnings_more, info.warnings_more);
     }
 
     // What a refusal (neither 200 nor 201) means: a wrong or missing token, a busy or broken
@@ -778,6 +808,8 @@ class Scheduler {
     }
 
     std::string_view text_;
+    const SceneFileParts& files_;
+    std::optional<MultipartRequest> multipart_;  // the scene and its files, when it has any
     const DistributedOptions& o_;
     BuildCheck builds_;
     std::string id_;
@@ -810,10 +842,20 @@ class Scheduler {
 
 Expected<DistributedResult, DistributedError> render_distributed(
     std::string_view scene_text, const DistributedOptions& options) {
+    return render_distributed(scene_text, {}, options);
+}
+
+Expected<DistributedResult, DistributedError> render_distributed(
+    std::string_view scene_text, const SceneFileParts& files, const DistributedOptions& options) {
     if (options.servers.empty()) {
         return Unexpected{DistributedError{false, false, "no server given"}};
     }
-    return Scheduler(scene_text, options).run();
+    for (const auto& [name, bytes] : files) {
+        if (auto why = unsendable_part_name(name)) {
+            return Unexpected{DistributedError{true, false, "file " + name + ": " + *why}};
+        }
+    }
+    return Scheduler(scene_text, files, options).run();
 }
 
 }  // namespace tessera::client

@@ -24,6 +24,21 @@ std::optional<SceneInfo> parse_scene_info(std::string_view json) {
         if (const auto l = j.find("lights"); l != j.end() && l->is_number_integer()) {
             info.lights = std::max(1, l->get<int>());
         }
+        // Warnings of a shape not understood are skipped, never a failure of the render.
+        if (const auto w = j.find("warnings"); w != j.end() && w->is_array()) {
+            for (const auto& item : *w) {
+                if (!item.is_object()) continue;
+                const auto path = item.find("path");
+                const auto message = item.find("message");
+                if (message == item.end() || !message->is_string()) continue;
+                info.warnings.push_back(
+                    {path != item.end() && path->is_string() ? path->get<std::string>() : "",
+                     message->get<std::string>()});
+            }
+        }
+        if (const auto m = j.find("warnings_more"); m != j.end() && m->is_number_unsigned()) {
+            info.warnings_more = m->get<std::uint64_t>();
+        }
         return info;
     } catch (const std::exception&) {
         return std::nullopt;

@@ -5,6 +5,9 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
+
+#include "tessera/scene.h"
 
 namespace tessera::client {
 
@@ -16,6 +19,10 @@ struct SceneInfo {
     bool kept = true;  // false: over the server's budget, so tiles must carry the scene
     int samples = 1;   // camera samples a pixel, when the server says
     int lights = 1;    // shadow rays a hit, near enough: the lights, when the server says
+    // What reading the scene replaced or left out, as the server says ("warnings"), and how
+    // many more it left out of that list ("warnings_more").
+    std::vector<SceneWarning> warnings;
+    std::uint64_t warnings_more = 0;
 };
 
 // The scene's JSON, or nothing when it is not that (no id, no positive size).

@@ -9,6 +9,7 @@ import {
     setKeyOrder, valueAt,
 } from "./json-text.js";
 import {showCharts} from "./chart.js";
+import {chooseModel, framedScene, gatherParts, pickedByName, readObj, serverWarnings} from "./model-files.js";
 
 const $ = (id) => document.getElementById(id);
 const kStore = "tessera.scene.v1";
@@ -174,6 +175,137 @@ $("format").addEventListener("click", () => {
     const offset = lines.slice(0, Math.min(line, lines.length) - 1).join("\n").length + (line > 1 ? 1 : 0);
     editor.setCursor(Math.min(offset, formatted.length));
 });
+
+// ---- Model files: an OBJ with its MTL files and textures, picked or dropped ----
+
+// The files picked so far, by name in one folder (model-files.js); they go with every render
+// whose scene names them, as the parts of a multipart body (docs/http-api.md "Files"). Files
+// cannot be kept over a reload: a scene saved with files names them, and the page says so.
+let pickedFiles = [];
+let picked = pickedByName([]);
+
+const kFilesHint = $("files-text").textContent;
+
+function showFilesBar() {
+    $("files-clear").hidden = pickedFiles.length === 0;
+    const total = pickedFiles.reduce((n, f) => n + f.size, 0);
+    $("files-text").textContent = pickedFiles.length === 0 ? kFilesHint
+        : `Sent where the scene names them (${bytes(total)}): ${pickedFiles.map((f) => f.name).join(", ")}`;
+}
+
+// The page's own warnings about files (before the server's), as sentences.
+function fileWarnings(found, {unused = false} = {}) {
+    const out = [];
+    for (const m of found.missing) {
+        out.push(`${m.path}, named at ${m.by}, was not picked: Open model… (or drop it here) to add it.`);
+    }
+    for (const o of found.outside) {
+        out.push(`${o.by} names ${o.reference}, outside the scene's folder: the server will not read it.`);
+    }
+    if (unused && found.unused.length) out.push(`Not named by the model, not sent: ${found.unused.join(", ")}.`);
+    return out;
+}
+
+// Opens files: an OBJ among them becomes the scene (framed as `tessera scene model.obj` frames
+// it); files without an OBJ are added to those picked before (a texture the model lacked).
+async function openFiles(list) {
+    const files = [...list].filter((f) => f.size !== undefined);
+    if (files.length === 0) return;
+    const {model, others} = chooseModel(files);
+    const names = new Set(files.map((f) => f.name));
+    pickedFiles = model ? files : [...pickedFiles.filter((f) => !names.has(f.name)), ...files];
+    picked = pickedByName(pickedFiles);
+    showFilesBar();
+    const warnings = [];
+    if (model) {
+        const obj = readObj(await model.text());
+        if (!obj.bounds) warnings.push(`${model.name} has no vertex (no v line): framed as a unit box.`);
+        const bounds = obj.bounds || {min: [-0.5, -0.5, -0.5], max: [0.5, 0.5, 0.5]};
+        if (others.length) warnings.push(`One model at a time: ${others.join(", ")} not used.`);
+        editor.setText(framedScene(bounds, model.name));
+        sceneChanged();
+        saveScene();
+        notice(`Opened ${model.name} (${obj.vertices} vertices), framed as the CLI's quick look does. ` +
+               "Edit the scene, then Render.");
+    } else {
+        notice(`Added ${files.map((f) => f.name).join(", ")} to the files sent with the scene.`);
+    }
+    const parsed = parseJson(editor.text);
+    const scene = parsed.error ? null : valueAt(parsed, "");
+    warnings.push(...fileWarnings(await gatherParts(scene, picked), {unused: true}));
+    showWarnings(warnings);
+}
+
+$("open-model").addEventListener("click", () => $("model-files").click());
+$("model-files").addEventListener("change", (e) => {
+    openFiles(e.target.files).finally(() => (e.target.value = ""));
+});
+
+// Files dropped on the scene pane: the same as picked (folders are not read).
+{
+    const pane = document.querySelector(".scene-pane");
+    const hasFiles = (e) => e.dataTransfer && [...e.dataTransfer.types].includes("Files");
+    pane.addEventListener("dragover", (e) => {
+        if (!hasFiles(e)) return;
+        e.preventDefault();
+        e.dataTransfer.dropEffect = "copy";
+        pane.classList.add("dropping");
+    });
+    pane.addEventListener("dragleave", (e) => {
+        if (!pane.contains(e.relatedTarget)) pane.classList.remove("dropping");
+    });
+    pane.addEventListener("drop", (e) => {
+        if (!hasFiles(e)) return;
+        e.preventDefault();
+        pane.classList.remove("dropping");
+        openFiles(e.dataTransfer.files);
+    });
+}
+
+$("files-clear").addEventListener("click", () => {
+    pickedFiles = [];
+    picked = pickedByName([]);
+    showFilesBar();
+    showWarnings([]);
+});
+
+// The body of a render of `text`: multipart with the files the scene names when any was
+// picked, else the text as it is. Says what the scene names that was not picked.
+async function sceneBody(text) {
+    const json = /^\s*[{[]/.test(text);
+    const plain = {body: text, headers: {"Content-Type": json ? "application/json" : "text/plain"}, warnings: []};
+    if (!json) return plain;
+    const parsed = parseJson(text);
+    if (parsed.error) return plain;
+    const found = await gatherParts(valueAt(parsed, ""), picked);
+    plain.warnings = fileWarnings(found);
+    if (found.parts.length === 0) return plain;
+    const form = new FormData();
+    form.append("scene", new Blob([text], {type: "application/json"}), "scene.json");
+    for (const [name, file] of found.parts) form.append(name, file, name);
+    // No Content-Type: the browser writes multipart/form-data with its boundary.
+    return {body: form, headers: {}, warnings: plain.warnings, files: found.parts.map(([n]) => n)};
+}
+
+// ---- Warnings: the page's about files, the server's about the scene ----
+
+let shownWarnings = [];
+
+function showWarnings(list) {
+    shownWarnings = [...new Set(list)];
+    const box = $("warnings");
+    box.hidden = shownWarnings.length === 0;
+    $("warnings-title").textContent = shownWarnings.length === 1 ? "Warning" : `Warnings (${shownWarnings.length})`;
+    $("warnings-list").replaceChildren(...shownWarnings.map((w) => {
+        const li = document.createElement("li");
+        li.textContent = w;
+        return li;
+    }));
+}
+
+function addWarnings(list) {
+    if (list.length) showWarnings([...shownWarnings, ...list]);
+}
 
 // ---- The speed and accuracy controls: they edit the text, and read back from it ----
 
@@ -426,11 +558,20 @@ class RenderJob {
     async start(retried = false) {
         setState("sending", "Sending the scene…");
         $("cancel").disabled = false;
+        // JSON as JSON; anything else the server sniffs (an NFF scene pasted in works too).
+        // With the picked files the scene names: multipart.
+        let sent;
+        try {
+            sent = await sceneBody(this.text);
+        } catch (e) {
+            return this.stopped("error", `A picked file could not be read (${e.message}): open it again.`);
+        }
+        if (!this.isCurrent() || this.cancelRequested) return;
+        this.files = sent.files || [];
+        showWarnings(sent.warnings);
         let res;
         try {
-            // JSON as JSON; anything else the server sniffs (an NFF scene pasted in works too).
-            const type = /^\s*[{[]/.test(this.text) ? "application/json" : "text/plain";
-            res = await apiFetch("/v1/jobs", {method: "POST", headers: {"Content-Type": type}, body: this.text});
+            res = await apiFetch("/v1/jobs", {method: "POST", headers: sent.headers, body: sent.body});
         } catch (e) {
             return this.stopped("error", `Cannot reach the server: ${e.message}.`);
         }
@@ -438,6 +579,7 @@ class RenderJob {
             const info = await res.json();
             this.id = info.id;
             this.links = info;
+            addWarnings(serverWarnings(res.headers.get("X-Tessera-Warnings"), info));
             if (!this.isCurrent() || this.cancelRequested) {
                 // Cancelled or replaced while the scene was on its way.
                 apiFetch(info.status, {method: "DELETE"}).catch(() => {});
@@ -639,6 +781,7 @@ class RenderJob {
         clearInterval(this.clockTimer);
         clearTimeout(this.fetchTimer);
         if (!this.isCurrent()) return;
+        addWarnings(serverWarnings(null, status));
         $("cancel").disabled = true;
         ui.stage.classList.remove("live");
         this.elapsed = status.elapsed_ms;
@@ -812,4 +955,5 @@ setState("idle", "Pick an example or write a scene, then Render (Ctrl+Enter).");
 Promise.all([loadDefaults(), loadExamples()]).then(sceneChanged);
 
 // For the browser tests and the curious: the page's pieces, read-only.
-window.tessera = {editor, get job() { return current; }};
+window.tessera = {editor, get job() { return current; }, get warnings() { return [...shownWarnings]; },
+                  get files() { return pickedFiles.map((f) => f.name); }};

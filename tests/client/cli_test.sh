@@ -144,7 +144,7 @@ lines = open(sys.argv[1]).read().splitlines()
 assert len(lines) == 1, lines
 stats = json.loads(lines[0])
 keys = ["ms", "samples", "camera_rays", "camera_hits", "shadow_rays", "reflection_rays",
-        "refraction_rays", "triangles_dropped", "rays", "rays_per_second", "build_ms",
+        "refraction_rays", "triangles_dropped", "normals_replaced", "rays", "rays_per_second", "build_ms",
         "threads", "width", "height"]
 missing = [k for k in keys if k not in stats]
 assert not missing, missing
@@ -509,6 +509,93 @@ run 0 render --help
 grep -q -- "--tile auto|N" "$T/stdout" || fail "render --help does not show --tile auto|N"
 grep -q -- "--allow-mixed-builds" "$T/stdout" || fail "render --help does not list --allow-mixed-builds"
 
+check "quick look: render model.obj frames it; tessera scene writes that scene, naming the model by file"
+mkdir -p "$T/look/models"
+printf 'v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nv 0 1.5 0\nf 1 2 3 4\nf 1 5 2\nf 2 5 3\nf 3 5 4\nf 4 5 1\n' \
+    >"$T/look/models/pyramid.obj"
+run 0 render "$T/look/models/pyramid.obj" -o "$T/look/direct.png" --quiet
+read -r w h nonzero < <(png_info "$T/look/direct.png")
+[[ "$w $h" == "800 600" ]] || fail "the quick look is ${w}x${h}, not 800x600"
+(cd "$T/look" && "$TESSERA" scene models/pyramid.obj >scene.json 2>"$T/stderr") ||
+    fail "tessera scene models/pyramid.obj failed"
+python3 - "$T/look/scene.json" <<'EOF' || fail "the framed scene is not as documented: $(cat "$T/look/scene.json")"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert {"type": "mesh", "file": "models/pyramid.obj"} in s["objects"], s["objects"]
+assert s["objects"][0]["type"] == "plane" and s["objects"][0]["point"][1] == 0, s["objects"][0]
+assert s["camera"]["look_at"] == [0, 0.75, 0], s["camera"]
+assert len(s["lights"]) == 1
+EOF
+run 0 render "$T/look/scene.json" -o "$T/look/edited.png" --quiet
+cmp -s "$T/look/direct.png" "$T/look/edited.png" || fail "the written scene renders otherwise than the quick look"
+# The model is in view: the floor alone renders other bytes.
+python3 -c 'import json, sys; s = json.load(open(sys.argv[1])); s["objects"] = s["objects"][:1]; print(json.dumps(s))' \
+    "$T/look/scene.json" >"$T/look/floor.json"
+run 0 render "$T/look/floor.json" -o "$T/look/floor.png" --quiet
+! cmp -s "$T/look/direct.png" "$T/look/floor.png" || fail "the quick look shows no model"
+run 2 render "$T/look/missing.obj" -o "$T/x.png" --quiet
+stderr_has "missing.obj"
+if (cd "$T/look" && "$TESSERA" scene "$T/look/models/pyramid.obj" >/dev/null 2>"$T/stderr"); then
+    fail "tessera scene took an absolute path, which a scene cannot name"
+fi
+stderr_has "inside its own folder"
+
+check "a model's warnings go to stderr, once each: render (local), validate, and tessera scene"
+mkdir -p "$T/warn/models"
+printf 'v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nv 0 1.5 0\nvn 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1 4//1\nf 1//2 5//2 2//2\nf 2//2 5//2 3//2\nf 3//1 5//1 4//1\n' \
+    >"$T/warn/models/bad.obj"
+cat >"$T/warn/scene.json" <<'EOF'
+{"image": {"width": 32, "height": 24},
+ "camera": {"position": [2, 2, 4], "look_at": [0, 0.5, 0]},
+ "lights": [{"type": "point", "position": [-3, 5, 3]}],
+ "objects": [{"type": "mesh", "file": "models/bad.obj"}]}
+EOF
+run 0 render "$T/warn/scene.json" -o "$T/warn/local.png" --quiet
+stderr_has "tessera: warning: $T/warn/scene.json: /objects/0: models/bad.obj line 7: 1 normal (vn) of zero length"
+[[ "$(grep -c '^tessera: warning: ' "$T/stderr")" == 1 ]] || fail "not one warning line: $(cat "$T/stderr")"
+grep '^tessera: warning: ' "$T/stderr" | sed "s|^tessera: warning: $T/warn/scene.json: ||" >"$T/warn/local.warnings"
+run 0 validate "$T/warn/scene.json"
+stderr_has "/objects/0: models/bad.obj line 7: "
+run 0 render "$T/warn/models/bad.obj" -o "$T/warn/look.png" --quiet
+stderr_has "tessera: warning: $T/warn/models/bad.obj: /objects/1: bad.obj line 7: "
+(cd "$T/warn" && "$TESSERA" scene models/bad.obj >framed.json 2>"$T/stderr") ||
+    fail "tessera scene models/bad.obj failed"
+stderr_has "tessera: warning: models/bad.obj: bad.obj line 7: 1 normal (vn) of zero length"
+[[ "$(grep -c '^tessera: warning: ' "$T/stderr")" == 1 ]] || fail "not one warning line: $(cat "$T/stderr")"
+grep -q '"models/bad.obj"' "$T/warn/framed.json" || fail "tessera scene wrote no scene: $(cat "$T/warn/framed.json")"
+
+SPIDER=/usr/share/assimp/models/OBJ
+if [[ -f "$SPIDER/spider.obj" && -f "$SPIDER/spider.mtl" ]]; then
+    check "a mesh by file: assimp's spider.obj with its MTL and JPEG textures, beside the scene"
+    mkdir -p "$T/spider/models"
+    cp "$SPIDER"/spider.obj "$SPIDER"/spider.mtl "$SPIDER"/*.jpg "$T/spider/models/"
+    cat >"$T/spider/scene.json" <<'EOF'
+{"image": {"width": 64, "height": 48},
+ "camera": {"position": [150, 150, 250], "look_at": [0, 20, 0], "fov": 45},
+ "ambient": [0.3, 0.3, 0.3],
+ "lights": [{"type": "point", "position": [300, 400, 300]}],
+ "objects": [{"type": "mesh", "file": "models/spider.obj"}]}
+EOF
+    run 0 render "$T/spider/scene.json" -o "$T/spider/textured.png"
+    stderr_has "models/spider.mtl: 5 statements not used (Ka x5)"
+    # Its textures show: the same model with one plain material renders other bytes.
+    sed 's|"models/spider.obj"}|"models/spider.obj", "material": {"color": [0.8, 0.8, 0.8]}}|' \
+        "$T/spider/scene.json" >"$T/spider/plain.json"
+    run 0 render "$T/spider/plain.json" -o "$T/spider/plain.png"
+    ! cmp -s "$T/spider/textured.png" "$T/spider/plain.png" || fail "spider.obj renders without its textures"
+    read -r w h nonzero < <(png_info "$T/spider/textured.png")
+    [[ "$w $h" == "64 48" && "$nonzero" -gt 0 ]] || fail "the spider render is ${w}x${h}, $nonzero lit"
+    # The scene may not name a path outside its folder, nor one that is not there.
+    sed 's|"models/spider.obj"|"../spider.obj"|' "$T/spider/scene.json" >"$T/spider/up.json"
+    run 2 render "$T/spider/up.json" -o "$T/x.png"
+    stderr_has "/objects/0/file"
+    sed 's|"models/spider.obj"|"models/gone.obj"|' "$T/spider/scene.json" >"$T/spider/gone.json"
+    run 2 render "$T/spider/gone.json" -o "$T/x.png"
+    stderr_has "models/gone.obj"
+else
+    echo "skip: $SPIDER/spider.obj is not installed (Debian package assimp-testmodels)"
+fi
+
 if [[ -n "${TESSERA_SERVER:-}" ]]; then
     check "over a real server: the scene uploaded once, tiles by id, the local bytes; its size bounds --region"
     "$TESSERA_SERVER" --port 0 --threads 1 >"$T/server.out" 2>"$T/server.err" &
@@ -516,6 +603,20 @@ if [[ -n "${TESSERA_SERVER:-}" ]]; then
     for _ in $(seq 100); do grep -q "listening on" "$T/server.out" && break; sleep 0.1; done
     SERVER_URL="$(grep -o 'http://[0-9.:]*[0-9]' "$T/server.out" | head -1)"
     [[ -n "$SERVER_URL" ]] || fail "tessera-server did not start: $(cat "$T/server.err")"
+    check "over a real server: a scene naming a file sends it with the scene (multipart); the local bytes"
+    run 0 render "$T/look/scene.json" -o "$T/look/remote.png" --server "$SERVER_URL" --quiet
+    cmp -s "$T/look/edited.png" "$T/look/remote.png" || fail "the scene with its file over a server differs"
+    run 0 render "$T/look/models/pyramid.obj" -o "$T/look/remote-direct.png" --server "$SERVER_URL" --quiet
+    cmp -s "$T/look/direct.png" "$T/look/remote-direct.png" || fail "the quick look over a server differs"
+    check "over a real server: the server's warnings print once on stderr, as the local render's"
+    for round in first again; do
+        run 0 render "$T/warn/scene.json" -o "$T/warn/remote.png" --server "$SERVER_URL" --quiet
+        cmp -s "$T/warn/local.png" "$T/warn/remote.png" || fail "the warned scene over a server differs"
+        grep '^tessera: warning: ' "$T/stderr" | sed "s|^tessera: warning: $T/warn/scene.json: ||" \
+            >"$T/warn/remote.warnings"
+        cmp -s "$T/warn/local.warnings" "$T/warn/remote.warnings" ||
+            fail "the $round render's warnings over a server: $(cat "$T/stderr"); locally: $(cat "$T/warn/local.warnings")"
+    done
     run 0 render "$WHITTED" -o "$T/local.png" --threads 2
     run 0 render "$WHITTED" -o "$T/remote.png" --server "$SERVER_URL" --stats
     cmp -s "$T/local.png" "$T/remote.png" || fail "the render over a server differs from the local one"

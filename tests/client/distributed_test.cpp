@@ -7,7 +7,7 @@
 #include <memory>
 #include <thread>
 
-#include "http_api.h"
+#include "local_server.h"
 #include "tessera/client/distributed.h"
 #include "tessera/client/scene_id.h"
 #include "tessera/image_io.h"
@@ -42,29 +42,6 @@ std::vector<std::uint8_t> local(ImageFormat format, std::optional<Region> region
     o.region = region;
     return encode(render(World(s), o).image, format, s.render.transfer);
 }
-
-// A tessera-server in this process, on a free port.
-class LocalServer {
-  public:
-    // `scene_cache_bytes`: the budget of its kept scenes (0: the default).
-    explicit LocalServer(std::uint64_t scene_cache_bytes = 0) {
-        server::ServerOptions o;
-        o.port = 0;
-        o.threads = 1;
-        o.max_concurrent = 2;
-        if (scene_cache_bytes > 0) o.scene_cache_bytes = scene_cache_bytes;
-        api_ = std::make_unique<server::HttpApi>(o, server::Examples{});
-        const auto port = api_->start();
-        EXPECT_TRUE(port.has_value());
-        url_ = "http://127.0.0.1:" + std::to_string(port ? *port : 0);
-    }
-    const std::string& url() const { return url_; }
-    void kill() { api_.reset(); }
-
-  private:
-    std::unique_ptr<server::HttpApi> api_;
-    std::string url_;
-};
 
 // A server that answers 503 to its first `failures` tile requests, then proxies them to
 // `good`; it proxies the scene's GET and PUT at once.

@@ -36,6 +36,10 @@ FakeSceneServer::FakeSceneServer(Options options) : options_(std::move(options))
                          {"build_ms", 1.5},
                          {"bytes", text.size()},
                          {"kept", options_.keep || options_.amnesiac}};
+        if (!options_.warnings.empty()) {
+            j["warnings"] = nlohmann::json::parse(options_.warnings);
+            if (options_.warnings_more > 0) j["warnings_more"] = options_.warnings_more;
+        }
         return j.dump();
     };
     server_.Get(R"(/v1/scenes/([0-9a-f]+))",

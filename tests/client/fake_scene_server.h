@@ -23,6 +23,8 @@ class FakeSceneServer {
         int forget_every = 0;    // >0: forgets the scene after every this many tiles by id
         bool amnesiac = false;   // says it keeps the scene, and keeps nothing
         std::string tile_build;  // not empty: the build its tiles say (replicas that differ)
+        std::string warnings;    // not empty: the scene answers' "warnings", as JSON text
+        int warnings_more = 0;   // >0: their "warnings_more"
     };
     FakeSceneServer() : FakeSceneServer(Options{}) {}
     explicit FakeSceneServer(Options options);

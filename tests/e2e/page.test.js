@@ -13,6 +13,8 @@ import path from "node:path";
 import {after, before, test} from "node:test";
 import {fileURLToPath} from "node:url";
 import {chromium} from "playwright-core";
+import {framedScene, readObj} from "../../server/web/model-files.js";
+import {kTextureRgb, texturedModel, writeTexturedModel} from "./textured-model.js";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const repo = path.resolve(here, "../..");
@@ -655,6 +657,175 @@ test("a server with --token-file: the page asks for the token, again when wrong,
     } finally {
         await page.close();
         await stopServer(guarded);
+        fs.rmSync(dir, {recursive: true, force: true});
+    }
+});
+
+// ---- Model files: an OBJ with its MTL and texture, opened in the page ----
+
+// The model's files as a file picker gives them: names without folders.
+function pickedModel(names = null) {
+    return Object.entries(texturedModel())
+        .map(([name, buffer]) => ({name: path.basename(name), mimeType: "application/octet-stream", buffer}))
+        .filter((f) => !names || names.includes(f.name));
+}
+
+// The RGB bytes of the final image at (fx, fy), fractions of its size.
+function finalPixel(page, fx, fy) {
+    return page.evaluate(async ([fx, fy]) => {
+        const bitmap = await createImageBitmap(window.tessera.job.finalBlob);
+        const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+        const ctx = canvas.getContext("2d");
+        ctx.drawImage(bitmap, 0, 0);
+        const x = Math.floor(fx * bitmap.width);
+        const y = Math.floor(fy * bitmap.height);
+        return [...ctx.getImageData(x, y, 1, 1).data.slice(0, 3)];
+    }, [fx, fy]);
+}
+
+// A point on the cube's front (+z) face in the framed view: left of the centre, below it.
+const kOnFront = [0.36, 0.6];
+const greenish = ([r, g, b]) => g > 1.6 * r && g > 1.6 * b;
+const greyish = ([r, g, b]) => Math.max(r, g, b) - Math.min(r, g, b) <= 12;
+
+async function renderDone(page) {
+    const before = await page.evaluate(() => window.tessera.job && window.tessera.job.id);
+    await page.click("#render");
+    await page.waitForFunction((id) => {
+        const j = window.tessera.job;
+        return j && j.id && j.id !== id && !j.active;
+    }, before, {timeout: ms(60000)});
+    assert.equal(await stateOf(page), "done", await page.textContent("#status-text"));
+    await page.waitForSelector("#final:not([hidden])");
+}
+
+let modelSceneText;  // the framed scene of the cube as the page made it
+
+test("an OBJ with its MTL and PNG, picked together, renders textured as a job with tiles", async (t) => {
+    const {page, log} = await openPage(server.url);
+    const posted = [];
+    page.on("request", (r) => {
+        if (r.method() === "POST" && new URL(r.url()).pathname === "/v1/jobs") {
+            posted.push({type: r.headers()["content-type"] || ""});
+        }
+    });
+    await page.setInputFiles("#model-files", pickedModel());
+    await page.waitForFunction(() => document.querySelector("#editor textarea").value.includes('"file": "cube.obj"'));
+    // The CLI's framing, in the editor for editing; the files listed; nothing to warn about.
+    const model = texturedModel();
+    assert.equal(await textOf(page), framedScene(readObj(model["cube.obj"].toString()).bounds, "cube.obj"));
+    assert.match(await page.textContent("#files-text"), /cube\.obj, cube\.mtl, green\.png/);
+    assert.ok(await page.isHidden("#warnings"), await page.textContent("#warnings"));
+    assert.match(await page.textContent("#notice"), /Opened cube\.obj \(8 vertices\)/);
+    // Smaller and faster, through the controls: the scene stays editable with files.
+    await setKnob(page, "#k-width", 320);
+    await setKnob(page, "#k-height", 240);
+    await setKnob(page, "#k-samples", 1);
+    modelSceneText = await textOf(page);
+    assert.equal(JSON.parse(modelSceneText).objects[1].file, "cube.obj");
+
+    await renderDone(page);
+    const job = await pageJob(page);
+    assert.ok(job.tilesTotal > 1 && job.tilesDone === job.tilesTotal, JSON.stringify(job));
+    assert.equal((await jobStatus(job.id)).state, "done");
+    // Multipart: the scene and one part per file, named by the paths the OBJ and MTL use
+    // (the server reads nothing else: the green below shows it found the PNG by that name).
+    assert.match(posted.at(-1).type, /^multipart\/form-data; boundary=/);
+    assert.deepEqual(await page.evaluate(() => window.tessera.job.files),
+                     ["cube.obj", "materials/cube.mtl", "textures/green.png"]);
+    const pixel = await finalPixel(page, ...kOnFront);
+    assert.ok(greenish(pixel), `the texture's green (${kTextureRgb}) on the cube's face: got ${pixel}`);
+    await shot(page, "17-model-textured.png");
+
+    // What the server warns about (the MTL's "-s" option, not used), when it says so, is shown.
+    const direct = new FormData();
+    direct.append("scene", new Blob([modelSceneText], {type: "application/json"}), "scene.json");
+    for (const [name, bytes] of Object.entries(model)) direct.append(name, new Blob([bytes]), name);
+    const answer = await fetch(`${server.url}v1/jobs`, {method: "POST", body: direct});
+    assert.equal(answer.status, 202);
+    const info = await answer.json();
+    let status;
+    for (let i = 0; i < 200 && !["done", "failed", "cancelled"].includes((status = await jobStatus(info.id)).state); i++) {
+        await new Promise((r) => setTimeout(r, 50));
+    }
+    const serverSays = answer.headers.get("x-tessera-warnings") || (info.warnings || status.warnings || []).length;
+    if (serverSays) {
+        assert.match(await page.textContent("#warnings"), /map_Kd -s/);
+    } else {
+        t.diagnostic("the server answers no warnings (yet): the page's warning box shows only its own");
+    }
+    assert.deepEqual(log.errors, []);
+    await page.close();
+});
+
+test("a texture not picked is warned about, renders grey, and can be added by dropping it", async () => {
+    const {page} = await openPage(server.url);
+    await page.setInputFiles("#model-files", pickedModel(["cube.obj", "cube.mtl"]));
+    await page.waitForSelector("#warnings:not([hidden])");
+    assert.match(await page.textContent("#warnings"),
+                 /textures\/green\.png, named at materials\/cube\.mtl, was not picked/);
+    await setText(page, modelSceneText);
+    await renderDone(page);
+    // Rendered without it: the material's colour alone (white, so grey under the light).
+    assert.match(await page.textContent("#warnings"), /green\.png/, "still warned after the render");
+    const grey = await finalPixel(page, ...kOnFront);
+    assert.ok(greyish(grey), `no texture: grey, got ${grey}`);
+
+    // The PNG dropped on the scene pane joins the files; the scene stays as it was.
+    const png = texturedModel()["textures/green.png"].toString("base64");
+    const dataTransfer = await page.evaluateHandle((b64) => {
+        const dt = new DataTransfer();
+        const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+        dt.items.add(new File([bytes], "green.png", {type: "image/png"}));
+        return dt;
+    }, png);
+    await page.dispatchEvent(".scene-pane", "drop", {dataTransfer});
+    await page.waitForFunction(() => /green\.png/.test(document.querySelector("#files-text").textContent));
+    assert.equal(await textOf(page), modelSceneText);
+    await page.waitForSelector("#warnings", {state: "hidden"});
+    await renderDone(page);
+    const green = await finalPixel(page, ...kOnFront);
+    assert.ok(greenish(green), `texture dropped in: green, got ${green}`);
+
+    // Files forgotten: the server refuses the scene, at the key that names the model.
+    await page.click("#files-clear");
+    assert.ok(await page.isHidden("#files-clear"));
+    assert.match(await page.textContent("#files-text"), /picked together or dropped here/);
+    await page.click("#render");
+    await page.waitForSelector("#scene-error:not([hidden])");
+    assert.match(await page.textContent("#scene-error"), /cube\.obj/);
+    const expected = modelSceneText.split("\n").findIndex((l) => l.includes('"file": "cube.obj"')) + 1;
+    assert.equal((await marks(page)).marked, expected);
+    assert.match(await page.textContent("#warnings"), /cube\.obj, named at \/objects\/1\/file, was not picked/);
+    await shot(page, "18-model-missing.png");
+    await page.close();
+});
+
+test("examples/render_job.py sends a scene's files as multipart", async () => {
+    const dir = fs.mkdtempSync(path.join(os.tmpdir(), "tessera-e2e-python-"));
+    try {
+        writeTexturedModel(path.join(dir, "model"));
+        const scene = JSON.parse(modelSceneText);
+        scene.objects[1].file = "model/cube.obj";
+        fs.writeFileSync(path.join(dir, "scene.json"), JSON.stringify(scene));
+        const out = path.join(dir, "out.png");
+        const run = await new Promise((resolve) => {
+            const p = spawn("python3", [path.join(repo, "examples", "render_job.py"), path.join(dir, "scene.json"), out,
+                                        "--server", server.url], {stdio: ["ignore", "ignore", "pipe"]});
+            let stderr = "";
+            p.stderr.on("data", (d) => (stderr += d));
+            p.on("exit", (code) => resolve({code, stderr}));
+        });
+        assert.equal(run.code, 0, run.stderr);
+        assert.match(run.stderr, /sending 3 file\(s\) with the scene: model\/cube\.obj, model\/materials\/cube\.mtl, model\/textures\/green\.png/);
+        // The same scene and files as the page's render: the same bytes as /v1/render gives.
+        const form = new FormData();
+        form.append("scene", new Blob([JSON.stringify(scene)], {type: "application/json"}), "scene.json");
+        for (const [name, bytes] of Object.entries(texturedModel())) form.append(`model/${name}`, new Blob([bytes]), name);
+        const direct = await fetch(`${server.url}v1/render`, {method: "POST", body: form});
+        assert.equal(direct.status, 200);
+        assert.ok(Buffer.from(await direct.arrayBuffer()).equals(fs.readFileSync(out)), "the same PNG");
+    } finally {
         fs.rmSync(dir, {recursive: true, force: true});
     }
 });

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The browser tests of the web page: installs playwright-core from the lockfile when it is
 # missing (npm ci; it downloads no browser), then runs, with Node's test runner, the page's
-# JSON module on its own (json-text.test.js) and the page in Debian's chromium against a real
-# tessera-server (page.test.js). ctest runs this as `e2e_browser`, with TESSERA_SERVER (the
+# JSON and model-files modules on their own (json-text.test.js, model-files.test.js) and the
+# page in Debian's chromium against a real tessera-server (page.test.js). ctest runs this as `e2e_browser`, with TESSERA_SERVER (the
 # server to start) and TESSERA_E2E_OUT (where the screenshots go).
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -14,4 +14,5 @@ chromium="${CHROMIUM:-/usr/bin/chromium}"
 if [ ! -d node_modules/playwright-core ]; then
     npm ci --no-audit --no-fund --loglevel=error
 fi
-exec node --test --test-reporter=spec json-text.test.js event-stream.test.js auth.test.js page.test.js
+exec node --test --test-reporter=spec json-text.test.js model-files.test.js event-stream.test.js auth.test.js \
+    page.test.js

@@ -7,12 +7,14 @@ add_executable(server_tests
     http_api_test.cpp
     jobs_test.cpp
     metrics_test.cpp
+    multipart_body_test.cpp
     options_test.cpp
     parse_budget_test.cpp
     render_pool_test.cpp
     request_checks_test.cpp
     scene_cache_test.cpp
     scene_defaults_test.cpp
+    scene_warnings_test.cpp
     test_server.cpp)
 target_link_libraries(server_tests PRIVATE tessera::server GTest::gtest_main tessera_warnings)
 target_compile_definitions(server_tests PRIVATE TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"

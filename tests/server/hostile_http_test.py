@@ -569,9 +569,12 @@ TYPES_CASES = [
      "malformed_nff"),
     ("multipart/form-data", SCENE, ["Content-Type: multipart/form-data; boundary=x"], {400},
      "bad_request"),
-    ("multipart with a real part", b"--x\r\nContent-Disposition: form-data; name=\"s\"\r\n\r\n" +
+    ("multipart without a scene part", b"--x\r\nContent-Disposition: form-data; name=\"s\"\r\n\r\n" +
      SCENE + b"\r\n--x--\r\n", ["Content-Type: multipart/form-data; boundary=x"], {400},
-     "bad_request"),
+     "bad_part"),
+    ("multipart with a part named ..", b"--x\r\nContent-Disposition: form-data; name=\"scene\"\r\n\r\n" +
+     SCENE + b"\r\n--x\r\nContent-Disposition: form-data; name=\"../etc/passwd\"\r\n\r\nx\r\n--x--\r\n",
+     ["Content-Type: multipart/form-data; boundary=x"], {400}, "bad_part"),
     ("UTF-16 JSON with a BOM", b"\xff\xfe" + SCENE.decode().encode("utf-16-le"),
      ["Content-Type: application/json; charset=utf-16"], {400}, "malformed_json"),
     ("UTF-32 JSON", SCENE.decode().encode("utf-32"), [], {400}, "malformed_json"),

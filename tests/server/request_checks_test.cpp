@@ -148,7 +148,9 @@ TEST(RequestChecks, AKeptSceneMeetsTheRegionLimitsOfItsScene) {
         const auto kept = check_region_limits(cost, q, limits);
         const auto sent = check_limits(scene->scene(), q, limits);
         ASSERT_EQ(kept.has_value(), sent.has_value());
-        if (kept) EXPECT_EQ(kept->message, sent->message);
+        if (kept) {
+            EXPECT_EQ(kept->message, sent->message);
+        }
     }
     EXPECT_TRUE(check_region_limits(cost, whole, limits));
     EXPECT_FALSE(check_region_limits(cost, small, limits));

@@ -110,9 +110,11 @@ def hash_and_routes():
         expect(first, 201, "the first PUT")
         kept = first.json()
         fields = {"id", "width", "height", "triangles", "build_ms", "bytes", "kept", "samples",
-                  "lights"}
+                  "lights", "warnings"}
         if set(kept) != fields:
             fail(f"the fields: {sorted(kept)}")
+        if kept["warnings"] != []:
+            fail(f"warnings of a scene that has none: {kept['warnings']}")
         if (kept["id"], kept["width"], kept["height"], kept["triangles"], kept["kept"],
                 kept["samples"], kept["lights"]) != (sha(SMALL), 64, 48, 800, True, 1, 1):
             fail(f"the answer: {kept}")

@@ -14,6 +14,7 @@ struct RenderStats {
     std::uint64_t reflection_rays = 0;  // total internal reflection included
     std::uint64_t refraction_rays = 0;
     std::uint64_t triangles_dropped = 0;  // degenerate triangles of the scene, not traced
+    std::uint64_t normals_replaced = 0;   // triangles shaded flat, their normals unusable
     int threads = 0;                      // threads that traced (never more than tiles)
 
     std::uint64_t rays() const {

@@ -44,6 +44,9 @@ struct RenderSettings {
     Color background{0, 0, 0};
     double min_weight = 0.001;  // child rays lighter than this are not traced
     Transfer transfer = Transfer::srgb;
+    // The SPD test procedure's rule 8: every hit on a transparent surface spawns a reflected
+    // ray too, whatever its weight (docs/nff.md). Set by spd_procedure() only; not in JSON.
+    bool spd_rays = false;
 };
 
 struct CheckerPattern {
@@ -60,6 +63,17 @@ struct Material {
     double transparency = 0;
     double ior = 1;
     std::optional<CheckerPattern> pattern;
+    // Key into Scene::textures ("" for none): the colour is multiplied by the texture's, at the
+    // surface's texture coordinates (a mesh's vt).
+    std::string texture;
+};
+
+// An image a material is textured with (a JSON material's "texture", an MTL map_Kd), decoded:
+// 8-bit sRGB texels, three a texel, row 0 at the top as the file stores it.
+struct Texture {
+    int width = 0;
+    int height = 0;
+    std::vector<std::uint8_t> rgb;  // width * height * 3
 };
 
 // How an object names its material: nothing (the default material), a name from
@@ -126,14 +140,35 @@ struct Mesh {
     // Per triangle, indices into normals; empty when normals are per position (inline form)
     // or absent. From OBJ, a triangle without normals has kNoNormals here.
     std::vector<Index3> normal_indices;
+    // Texture coordinates (OBJ `vt`), and per triangle indices into them like normal_indices
+    // (kNoNormals for a triangle whose corners carry none); both empty without any.
+    std::vector<std::array<double, 2>> uvs;
+    std::vector<Index3> uv_indices;
+    // From OBJ: the `mtllib` files named, the `usemtl` names, and per triangle an index into
+    // material_names (kNoMaterial before the first usemtl); all empty when the file names none.
+    std::vector<std::string> mtllibs;
+    std::vector<std::string> material_names;
+    std::vector<std::uint32_t> triangle_materials;
+    // Per material_names, its material as the mtllib files define it; empty when none were
+    // read (then every triangle takes `material`). A `material` given in the scene overrides.
+    std::vector<Material> materials;
     MeshTransform transform;
     MaterialRef material;
     bool from_obj = false;  // for error messages: where the triangles came from
 
     static constexpr std::uint32_t kNoNormals = 0xffffffffu;
+    static constexpr std::uint32_t kNoMaterial = 0xffffffffu;
 };
 
 using Object = std::variant<Sphere, Plane, Polygon, Triangle, Mesh>;
+
+// Something reading changed or left out of what the user sent (a normal replaced, a statement
+// ignored), named by its place: the CLI prints it on stderr, the server answers it; never
+// dropped silently.
+struct SceneWarning {
+    std::string path;     // JSON Pointer of the object it concerns ("" for the whole scene)
+    std::string message;  // what and where, e.g. "line 1560: normal of zero length, ..."
+};
 
 struct Scene {
     ImageSpec image;
@@ -143,6 +178,9 @@ struct Scene {
     std::map<std::string, Material> materials;
     std::vector<Light> lights;
     std::vector<Object> objects;
+    // The images materials name (Material::texture), by their path relative to the scene.
+    std::map<std::string, Texture> textures;
+    std::vector<SceneWarning> warnings;
 };
 
 // Number of triangles the scene makes (meshes, triangles, and polygons as n - 2 each): the

@@ -17,7 +17,10 @@ struct WorldData;  // the renderer's own view (renderer/src/world/world_data.h)
 struct WorldInfo {
     std::uint64_t triangles = 0;          // after dropping degenerate ones
     std::uint64_t triangles_dropped = 0;  // zero-area triangles of meshes, not traced
-    std::uint64_t primitives = 0;         // everything in the BVH (planes are apart)
+    // Triangles whose vertex normals could not shade (zero, not finite, or squeezed to nothing
+    // by the transform), shaded with their geometric normal instead.
+    std::uint64_t normals_replaced = 0;
+    std::uint64_t primitives = 0;  // everything in the BVH (planes are apart)
     std::uint64_t bvh_nodes = 0;
     std::uint64_t bvh_bytes = 0;  // nodes and primitive references
     // Everything the World holds in memory: every array at its capacity (a huge-page

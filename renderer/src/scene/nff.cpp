@@ -808,9 +808,10 @@ Expected<ValidScene, SceneError> parse_valid_nff(std::string_view text) {
 }
 
 Expected<ValidScene, SceneError> parse_valid_scene_text(std::string_view text,
-                                                        std::string_view name, int threads) {
+                                                        std::string_view name, int threads,
+                                                        const SceneFiles& files) {
     if (ends_with_nff(name) || looks_like_nff(text)) return parse_valid_nff(text);
-    return parse_valid_scene(text, threads);
+    return parse_valid_scene(text, threads, files);
 }
 
 namespace {
@@ -827,8 +828,8 @@ Expected<Scene, SceneError> parse_nff(std::string_view text) {
 }
 
 Expected<Scene, SceneError> parse_scene_text(std::string_view text, std::string_view name,
-                                             int threads) {
-    return released(parse_valid_scene_text(text, name, threads));
+                                             int threads, const SceneFiles& files) {
+    return released(parse_valid_scene_text(text, name, threads, files));
 }
 
 Scene spd_procedure(Scene scene) {
@@ -844,6 +845,8 @@ Scene spd_procedure(Scene scene) {
     // are our max_depth 4 (eye ray at depth 0). The published counts agree to within 0.1%.
     scene.render.max_depth = 4;
     scene.render.min_weight = 0;
+    // Its rule 8: a ray that hits a transparent surface spawns a reflected ray as well.
+    scene.render.spd_rays = true;
     scene.render.samples = 1;
     scene.render.adaptive.reset();
     return scene;

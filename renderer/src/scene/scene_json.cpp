@@ -5,7 +5,10 @@
 #include <string_view>
 
 #include "scene/json_reader.h"
+#include "scene/mesh_file.h"
 #include "scene/obj_reader.h"
+#include "scene/relative_path.h"
+#include "scene/texture_reader.h"
 #include "tessera/validate.h"
 
 namespace tessera {
@@ -37,11 +40,19 @@ constexpr std::array<std::string_view, 4> kSphereKeys{"type", "center", "radius"
 constexpr std::array<std::string_view, 4> kPlaneKeys{"type", "point", "normal", "material"};
 constexpr std::array<std::string_view, 3> kPolygonKeys{"type", "vertices", "material"};
 constexpr std::array<std::string_view, 4> kTriangleKeys{"type", "vertices", "normals", "material"};
-constexpr std::array<std::string_view, 7> kMeshKeys{"type", "positions", "triangles", "normals",
-                                                    "obj",  "transform", "material"};
-constexpr std::array<std::string_view, 12> kAnyObjectKeys{
-    "type",     "material", "center",    "radius",    "point", "normal",
-    "vertices", "normals",  "positions", "triangles", "obj",   "transform"};
+constexpr std::array<std::string_view, 8> kMeshKeys{"type", "positions", "triangles", "normals",
+                                                    "obj",  "file",      "transform", "material"};
+constexpr std::array<std::string_view, 13> kAnyObjectKeys{
+    "type",    "material",  "center",    "radius", "point", "normal",   "vertices",
+    "normals", "positions", "triangles", "obj",    "file",  "transform"};
+
+// What reading needs beside the JSON: the threads for OBJ text, the files a scene names by
+// path, and the scene's textures and warnings, which those files add to.
+struct ReadContext {
+    int threads = 0;
+    const SceneFiles& files;
+    Scene& scene;
+};
 
 // The kind named by the `type` member. When it is missing, a misspelt "type" is the likelier
 // mistake, so the keys are first checked against those of every kind.
@@ -102,9 +113,23 @@ CheckerPattern read_pattern(const JsonCursor& c) {
     return pattern;
 }
 
-Material read_material(const JsonCursor& c) {
+// A material's "texture": a scene path, its image decoded once for every material naming it.
+std::string read_texture_path(const JsonCursor& c, ReadContext& context) {
+    const std::string path = c.string();
+    if (auto why = detail::refused_scene_path(path)) c.fail(*why);
+    const std::string key = detail::scene_path(path);
+    if (context.scene.textures.count(key)) return key;
+    const auto bytes = context.files ? context.files(key) : std::nullopt;
+    if (!bytes) c.fail(key + ": no such file among the scene's files");
+    auto texture = detail::read_texture(*bytes);
+    if (!texture) c.fail(key + ": " + texture.error());
+    context.scene.textures.emplace(key, std::move(texture).value());
+    return key;
+}
+
+Material read_material(const JsonCursor& c, ReadContext& context) {
     c.expect_keys({"color", "diffuse", "specular", "shininess", "reflectivity", "transparency",
-                   "ior", "pattern"});
+                   "ior", "pattern", "texture"});
     Material m;
     c.optional("color", m.color);
     c.optional("diffuse", m.diffuse);
@@ -114,15 +139,16 @@ Material read_material(const JsonCursor& c) {
     c.optional("transparency", m.transparency);
     c.optional("ior", m.ior);
     if (auto p = c.find("pattern")) m.pattern = read_pattern(*p);
+    if (auto t = c.find("texture")) m.texture = read_texture_path(*t, context);
     return m;
 }
 
 // Names are resolved by validate(), which sees the whole scene.
-MaterialRef read_material_ref(const JsonCursor& object) {
+MaterialRef read_material_ref(const JsonCursor& object, ReadContext& context) {
     const auto c = object.find("material");
     if (!c) return std::monostate{};
     if (c->json().is_string()) return c->string();
-    if (c->json().is_object()) return read_material(*c);
+    if (c->json().is_object()) return read_material(*c, context);
     c->fail("must be a material name or an object");
 }
 
@@ -176,19 +202,47 @@ MeshTransform read_transform(const JsonCursor& c) {
     return transform;
 }
 
-Mesh read_mesh(const JsonCursor& c, int threads) {
+// Reading a mesh's files: warnings go to the scene, named by the mesh's pointer.
+struct MeshFiles {
+    std::vector<std::string> warnings;
+    detail::MeshFileContext context;
+    explicit MeshFiles(ReadContext& c) : context{c.files, c.threads, c.scene.textures, warnings} {}
+    void report(const JsonCursor& c, Scene& scene) {
+        for (std::string& w : warnings)
+            scene.warnings.push_back({c.pointer(), std::move(w)});
+    }
+};
+
+[[noreturn]] void fail_mesh_file(const JsonCursor& c, const detail::MeshFileError& error) {
+    SceneError e = c.error(error.message);
+    e.line = error.line;
+    throw JsonError(std::move(e));
+}
+
+Mesh read_mesh(const JsonCursor& c, ReadContext& context) {
     c.expect_keys(kMeshKeys);
-    const bool has_obj = c.has("obj");
-    if (has_obj == (c.has("positions") || c.has("triangles"))) {
-        c.fail("must have either positions and triangles, or obj, not both");
+    const int sources = c.has("obj") + c.has("file") + (c.has("positions") || c.has("triangles"));
+    if (sources != 1) {
+        c.fail("must have one of: positions and triangles, obj, or file");
     }
     Mesh mesh;
-    if (has_obj) {
+    if (c.has("obj") || c.has("file")) {
         if (auto n = c.find("normals")) {
             n->fail("goes with positions and triangles; in obj, normals are vn statements");
         }
+    }
+    MeshFiles files(context);
+    if (auto file = c.find("file")) {
+        const std::string path = file->string();
+        if (auto why = detail::refused_scene_path(path)) file->fail(*why);
+        auto read = detail::read_mesh_file(detail::scene_path(path), files.context);
+        if (!read) fail_mesh_file(*file, read.error());
+        mesh = std::move(read).value();
+    } else if (c.has("obj")) {
         const JsonCursor obj = c.at("obj");
-        auto read = detail::read_obj(obj.string(), threads);
+        std::vector<detail::ObjWarning> obj_warnings;
+        auto read = detail::read_obj(obj.string(), context.threads, detail::kObjParallelBytes,
+                                     &obj_warnings);
         if (!read) {
             SceneError e = obj.error("line " + std::to_string(read.error().line) + ": " +
                                      read.error().message);
@@ -196,24 +250,31 @@ Mesh read_mesh(const JsonCursor& c, int threads) {
             throw JsonError(std::move(e));
         }
         mesh = std::move(read).value();
+        for (const detail::ObjWarning& w : obj_warnings)
+            files.warnings.push_back(detail::obj_warning_text(w));
+        // Inline OBJ text lies in the scene's folder: its mtllib is relative to that.
+        if (auto attached = detail::attach_materials(mesh, "", files.context); !attached) {
+            fail_mesh_file(obj, attached.error());
+        }
     } else {
         mesh.positions = c.at("positions").vec3_array();
         mesh.triangles = c.at("triangles").index3_array();
         if (auto n = c.find("normals")) mesh.normals = n->vec3_array();
     }
     if (auto t = c.find("transform")) mesh.transform = read_transform(*t);
-    mesh.material = read_material_ref(c);
+    mesh.material = read_material_ref(c, context);
+    files.report(c, context.scene);
     return mesh;
 }
 
-Object read_object(const JsonCursor& c, int threads) {
+Object read_object(const JsonCursor& c, ReadContext& context) {
     switch (read_kind(c, kObjectNames, "object type", kAnyObjectKeys)) {
         case kSphere: {
             c.expect_keys(kSphereKeys);
             Sphere sphere;
             sphere.center = c.at("center").vec3();
             sphere.radius = c.at("radius").number();
-            sphere.material = read_material_ref(c);
+            sphere.material = read_material_ref(c, context);
             return sphere;
         }
         case kPlane: {
@@ -221,14 +282,14 @@ Object read_object(const JsonCursor& c, int threads) {
             Plane plane;
             c.optional("point", plane.point);
             c.optional("normal", plane.normal);
-            plane.material = read_material_ref(c);
+            plane.material = read_material_ref(c, context);
             return plane;
         }
         case kPolygon: {
             c.expect_keys(kPolygonKeys);
             Polygon polygon;
             polygon.vertices = c.at("vertices").vec3_array();
-            polygon.material = read_material_ref(c);
+            polygon.material = read_material_ref(c, context);
             return polygon;
         }
         case kTriangle: {
@@ -236,17 +297,49 @@ Object read_object(const JsonCursor& c, int threads) {
             Triangle triangle;
             triangle.vertices = read_three(c.at("vertices"), "vertices");
             if (auto n = c.find("normals")) triangle.normals = read_three(*n, "normals");
-            triangle.material = read_material_ref(c);
+            triangle.material = read_material_ref(c, context);
             return triangle;
         }
         default:
-            return read_mesh(c, threads);
+            return read_mesh(c, context);
     }
 }
 
-Scene read_scene(const JsonCursor& c, int threads) {
+// A textured material on a surface without texture coordinates shows its colour alone:
+// said once per object.
+void warn_untextured(Scene& scene) {
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        std::visit(
+            [&](const auto& o) {
+                const Material* m = std::get_if<Material>(&o.material);
+                if (const auto* name = std::get_if<std::string>(&o.material)) {
+                    const auto it = scene.materials.find(*name);
+                    if (it != scene.materials.end()) m = &it->second;
+                }
+                bool textured = m && !m->texture.empty();
+                bool has_uvs = false;
+                if constexpr (std::is_same_v<std::decay_t<decltype(o)>, Mesh>) {
+                    has_uvs = !o.uvs.empty();
+                    if (std::holds_alternative<std::monostate>(o.material)) {
+                        for (const Material& mm : o.materials)
+                            textured = textured || !mm.texture.empty();
+                    }
+                }
+                if (textured && !has_uvs) {
+                    scene.warnings.push_back(
+                        {detail::pointer_append("/objects", i),
+                         "textured material on a surface without texture coordinates (vt); "
+                         "its colour alone"});
+                }
+            },
+            scene.objects[i]);
+    }
+}
+
+Scene read_scene(const JsonCursor& c, int threads, const SceneFiles& files) {
     c.expect_keys({"image", "camera", "render", "ambient", "materials", "lights", "objects"});
     Scene scene;
+    ReadContext context{threads, files, scene};
     if (auto image = c.find("image")) scene.image = read_image(*image);
     if (auto camera = c.find("camera")) scene.camera = read_camera(*camera);
     if (auto render = c.find("render")) scene.render = read_render(*render);
@@ -254,7 +347,7 @@ Scene read_scene(const JsonCursor& c, int threads) {
     if (auto materials = c.find("materials")) {
         for (const auto& [name, value] : materials->object()) {
             const JsonCursor m(value, detail::pointer_append(materials->pointer(), name));
-            scene.materials.emplace(name, read_material(m));
+            scene.materials.emplace(name, read_material(m, context));
         }
     }
     if (auto lights = c.find("lights")) {
@@ -267,26 +360,29 @@ Scene read_scene(const JsonCursor& c, int threads) {
     const std::size_t n = objects.array_size();
     scene.objects.reserve(n);
     for (std::size_t i = 0; i < n; ++i)
-        scene.objects.push_back(read_object(objects[i], threads));
+        scene.objects.push_back(read_object(objects[i], context));
+    warn_untextured(scene);
     return scene;
 }
 
 }  // namespace
 
-Expected<ValidScene, SceneError> parse_valid_scene(std::string_view json_text, int threads) {
+Expected<ValidScene, SceneError> parse_valid_scene(std::string_view json_text, int threads,
+                                                   const SceneFiles& files) {
     auto document = detail::parse_json(json_text);
     if (!document) return Unexpected{document.error()};
     Scene scene;
     try {
-        scene = read_scene(JsonCursor(*document), threads);
+        scene = read_scene(JsonCursor(*document), threads, files);
     } catch (const JsonError& e) {
         return Unexpected{e.error()};
     }
     return validated(std::move(scene));
 }
 
-Expected<Scene, SceneError> parse_scene(std::string_view json_text, int threads) {
-    auto scene = parse_valid_scene(json_text, threads);
+Expected<Scene, SceneError> parse_scene(std::string_view json_text, int threads,
+                                        const SceneFiles& files) {
+    auto scene = parse_valid_scene(json_text, threads, files);
     if (!scene) return Unexpected{scene.error()};
     return std::move(scene).value().release();
 }

@@ -223,7 +223,15 @@ class ObjectChecker {
     Problem operator()(const Mesh& mesh, const std::string& base) const {
         if (auto p = mesh_geometry(mesh, base)) return p;
         if (auto p = transform(mesh.transform, pointer_append(base, "transform"))) return p;
+        if (auto p = mesh_materials(mesh, base)) return p;
         return material(mesh.material, base);
+    }
+
+    // A material's texture must be one of the scene's images.
+    Problem texture(const Material& m, const std::string& base) const {
+        if (m.texture.empty() || scene_.textures.count(m.texture)) return std::nullopt;
+        return scene_error(pointer_append(base, "texture"),
+                           "unknown texture " + detail::json_string(m.texture));
     }
 
   private:
@@ -234,7 +242,50 @@ class ObjectChecker {
                                    "unknown material " + detail::json_string(*name));
             }
         } else if (const auto* inline_material = std::get_if<Material>(&ref)) {
-            return check_material(*inline_material, pointer_append(base, "material"));
+            const std::string at = pointer_append(base, "material");
+            if (auto p = check_material(*inline_material, at)) return p;
+            return texture(*inline_material, at);
+        }
+        return std::nullopt;
+    }
+
+    // The materials and texture coordinates an OBJ brings: consistent with its triangles
+    // (the readers make them so; a Scene built in code may not be).
+    Problem mesh_materials(const Mesh& mesh, const std::string& base) const {
+        const std::string at = pointer_append(base, mesh.from_obj ? "obj" : "triangles");
+        if (!mesh.materials.empty() && mesh.materials.size() != mesh.material_names.size()) {
+            return scene_error(at, "must define a material for every usemtl name or none");
+        }
+        for (const Material& m : mesh.materials) {
+            if (auto p = check_material(m, at)) return p;
+            if (auto p = texture(m, at)) return p;
+        }
+        if (!mesh.triangle_materials.empty()) {
+            if (mesh.triangle_materials.size() != mesh.triangles.size()) {
+                return scene_error(at, "must name a material for every triangle or none");
+            }
+            for (const std::uint32_t index : mesh.triangle_materials) {
+                if (index != Mesh::kNoMaterial && index >= mesh.material_names.size()) {
+                    return scene_error(at, "has a material index out of range");
+                }
+            }
+        }
+        for (const auto& uv : mesh.uvs) {
+            if (!std::isfinite(uv[0]) || !std::isfinite(uv[1])) {
+                return scene_error(at, "has a texture coordinate that is not finite");
+            }
+        }
+        if (!mesh.uv_indices.empty()) {
+            if (mesh.uv_indices.size() != mesh.triangles.size()) {
+                return scene_error(at, "must give texture coordinates for every triangle or none");
+            }
+            for (const Index3& t : mesh.uv_indices) {
+                for (const std::uint32_t index : t) {
+                    if (index != Mesh::kNoNormals && index >= mesh.uvs.size()) {
+                        return scene_error(at, "has a texture coordinate index out of range");
+                    }
+                }
+            }
         }
         return std::nullopt;
     }
@@ -271,9 +322,9 @@ class ObjectChecker {
                 return mesh.from_obj ? scene_error(obj, "has a normal that is not finite")
                                      : finite(n, at("normals", i));
             }
-            if (n == Vec3{0, 0, 0}) {
-                return scene_error(at("normals", i),
-                                   mesh.from_obj ? "has a zero-length normal" : "must not be zero");
+            // The OBJ reader keeps an unusable vn as zero and warns: its triangles shade flat.
+            if (n == Vec3{0, 0, 0} && !mesh.from_obj) {
+                return scene_error(at("normals", i), "must not be zero");
             }
         }
         const std::string normals = mesh.from_obj ? obj : pointer_append(base, "normals");
@@ -322,8 +373,17 @@ std::optional<SceneError> validate(const Scene& scene) {
     if (auto p = check_camera(scene.camera)) return p;
     if (auto p = check_render(scene.render)) return p;
     if (auto p = color(scene.ambient, "", "ambient")) return p;
+    for (const auto& [path, t] : scene.textures) {
+        if (t.width < 1 || t.height < 1 ||
+            t.rgb.size() != static_cast<std::size_t>(t.width) * t.height * 3) {
+            return scene_error(
+                "", "texture " + detail::json_string(path) + " must have width * height * 3 bytes");
+        }
+    }
+    const ObjectChecker check(scene);
     for (const auto& [name, material] : scene.materials) {
         if (auto p = check_material(material, pointer_append("/materials", name))) return p;
+        if (auto p = check.texture(material, pointer_append("/materials", name))) return p;
     }
     for (std::size_t i = 0; i < scene.lights.size(); ++i) {
         const std::string base = pointer_append("/lights", i);
@@ -331,7 +391,6 @@ std::optional<SceneError> validate(const Scene& scene) {
                                   scene.lights[i]);
         if (p) return p;
     }
-    const ObjectChecker check(scene);
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const std::string base = pointer_append("/objects", i);
         const auto p =

@@ -79,6 +79,7 @@ RenderResult render(const World& world, const RenderOptions& options) {
         result.stats += s.stats;
     result.stats.samples = result.stats.camera_rays;
     result.stats.triangles_dropped = w.info.triangles_dropped;
+    result.stats.normals_replaced = w.info.normals_replaced;
     result.stats.threads = threads;
     result.stats.ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -10,6 +10,7 @@
 #include "trace/refraction.h"
 #include "trace/sampler.h"
 #include "trace/terminator.h"
+#include "trace/texture_color.h"
 #include "world/bundle_cull.h"
 
 namespace tessera::detail {
@@ -217,8 +218,10 @@ inline Tracer::Frame Tracer::frame(const Ray& ray, const Surface& s) const {
     // The ray meets the back of the surface: the inside of a sphere, the clockwise side of a
     // polygon or triangle. Normals are turned toward the ray for shading.
     const bool from_back = dot(ray.dir, s.normal) > 0;
+    Color color = surface_color(m, s.point);
+    if (!world_.textures.empty()) color = color * texture_color(world_, s);
     return {&m,
-            surface_color(m, s.point),
+            color,
             from_back,
             from_back ? -s.normal : s.normal,
             from_back ? -s.shading_normal : s.shading_normal,
@@ -257,7 +260,10 @@ inline Color Tracer::bounce(const Ray& ray, const Surface& s, const Frame& f, in
                                             weight * m.transparency, key.child(kRefracted));
         }
     }
-    if (reflectivity > 0 && weight * reflectivity >= min_weight) {
+    // Under the SPD procedure a transparent surface reflects even with a reflectivity of 0
+    // (its rule 8; min_weight is 0 there): the ray is counted and traced, its colour weighs 0.
+    const bool spd_reflects = world_.settings.spd_rays && m.transparency > 0;
+    if ((reflectivity > 0 || spd_reflects) && weight * reflectivity >= min_weight) {
         const Vec3 dir = normalize(ray.dir + 2 * cos_i * n);
         ++stats_.reflection_rays;
         color += reflectivity * trace({offset_origin(s, dir), dir}, s, depth + 1,

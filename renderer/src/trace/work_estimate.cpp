@@ -153,7 +153,10 @@ class TreeBound {
 
 double worst_case_rays_per_sample(const Scene& scene) {
     if (scene.objects.empty()) return 1;  // the camera ray, which meets nothing
-    const Factors f = factors_of(scene);
+    Factors f = factors_of(scene);
+    // Under the SPD procedure a transparent hit reflects whatever its reflectivity (a larger
+    // factor only adds rays, so the bound still holds).
+    if (scene.render.spd_rays) f.reflection = std::max(f.reflection, f.refraction);
     return TreeBound(scene, f, 1 + (f.lit ? shadow_rays(scene) : 0)).rays();
 }
 

@@ -46,6 +46,7 @@ class WorldBuilder {
             object_ = static_cast<std::uint32_t>(i);
             std::visit([this](const auto& o) { add(o); }, scene_.objects[i]);
         }
+        add_textures();
         build_bvh();
         std::size_t buffered = 0;
         for (const LightSource& light : d_->lights) {
@@ -55,6 +56,7 @@ class WorldBuilder {
                                                : LightBuffer());
         }
         d_->info.triangles_dropped = dropped_;
+        d_->info.normals_replaced = normals_replaced_;
         return std::move(d_);
     }
 
@@ -66,6 +68,27 @@ class WorldBuilder {
             return static_cast<std::uint32_t>(d_->materials.size() - 1);
         }
         return 0;
+    }
+
+    // The scene's textures, and per material which it is (validate() has checked the names).
+    void add_textures() {
+        if (scene_.textures.empty()) return;
+        std::map<std::string, std::uint32_t> index;
+        for (const auto& [path, texture] : scene_.textures) {
+            index[path] = static_cast<std::uint32_t>(d_->textures.size());
+            d_->textures.emplace_back(texture);
+        }
+        d_->material_texture.reserve(d_->materials.size());
+        for (const Material& m : d_->materials)
+            d_->material_texture.push_back(m.texture.empty() ? kNoTexture : index.at(m.texture));
+    }
+
+    bool textured(const MaterialRef& ref) const {
+        if (const auto* name = std::get_if<std::string>(&ref)) {
+            return !scene_.materials.at(*name).texture.empty();
+        }
+        const auto* m = std::get_if<Material>(&ref);
+        return m && !m->texture.empty();
     }
 
     void add_light(const Light& light) {
@@ -125,6 +148,7 @@ class WorldBuilder {
             normals[k] = static_cast<std::uint32_t>(d_->unit_normals.size());
             smooth = add_unit_normal((*t.normals)[k]);
         }
+        normals_replaced_ += t.normals.has_value() && !smooth;
         add_triangle({first, first + 1, first + 2}, smooth ? &normals : nullptr,
                      material(t.material));
     }
@@ -132,6 +156,22 @@ class WorldBuilder {
     void add(const Mesh& m) {
         const Affine affine(m.transform);
         const std::uint32_t mat = material(m.material);
+        // The OBJ's own materials (usemtl), unless the scene gives the mesh one.
+        std::vector<std::uint32_t> own;
+        const bool per_triangle = std::holds_alternative<std::monostate>(m.material) &&
+                                  !m.materials.empty() && !m.triangle_materials.empty();
+        bool any_texture = textured(m.material);
+        if (per_triangle) {
+            for (const Material& material : m.materials) {
+                own.push_back(static_cast<std::uint32_t>(d_->materials.size()));
+                d_->materials.push_back(material);
+                any_texture = any_texture || !material.texture.empty();
+            }
+        }
+        // Texture coordinates are kept only where a texture can use them.
+        const bool with_uvs = any_texture && !m.uv_indices.empty();
+        const auto uv_base = static_cast<std::uint32_t>(d_->uvs.size());
+        if (with_uvs) d_->uvs.insert(d_->uvs.end(), m.uvs.begin(), m.uvs.end());
         // The mesh's vertices join the pool once; its triangles name them.
         const auto base = static_cast<std::uint32_t>(vertices_.size());
         reserve_more(vertices_, m.positions.size());
@@ -156,16 +196,28 @@ class WorldBuilder {
                 per_position ? v : (m.normal_indices.empty() ? Index3{} : m.normal_indices[t]);
             const bool has_normals =
                 per_position || (!m.normal_indices.empty() && n[0] != Mesh::kNoNormals);
+            Index3 uv{};
+            const bool has_uvs = with_uvs && m.uv_indices[t][0] != Mesh::kNoNormals;
+            if (has_uvs) {
+                uv = {uv_base + m.uv_indices[t][0], uv_base + m.uv_indices[t][1],
+                      uv_base + m.uv_indices[t][2]};
+            }
             if (affine.mirrors()) {
                 std::swap(v[1], v[2]);
                 std::swap(n[1], n[2]);
+                std::swap(uv[1], uv[2]);
+            }
+            std::uint32_t triangle_mat = mat;
+            if (per_triangle && m.triangle_materials[t] != Mesh::kNoMaterial) {
+                triangle_mat = own[m.triangle_materials[t]];
             }
             // A normal that the transform squeezed to nothing cannot shade: flat instead.
             const bool smooth = has_normals && usable[n[0]] && usable[n[1]] && usable[n[2]];
+            normals_replaced_ += has_normals && !smooth;
             const std::array<std::uint32_t, 3> corner_normals{
                 normal_base + n[0], normal_base + n[1], normal_base + n[2]};
             add_triangle({base + v[0], base + v[1], base + v[2]},
-                         smooth ? &corner_normals : nullptr, mat);
+                         smooth ? &corner_normals : nullptr, triangle_mat, has_uvs ? &uv : nullptr);
         }
     }
 
@@ -187,7 +239,8 @@ class WorldBuilder {
     // The triangle of pool vertices `corners`, smooth with the unit normals `normals` at its
     // corners, or flat for none.
     void add_triangle(const std::array<std::uint32_t, 3>& corners,
-                      const std::array<std::uint32_t, 3>* normals, std::uint32_t mat) {
+                      const std::array<std::uint32_t, 3>* normals, std::uint32_t mat,
+                      const std::array<std::uint32_t, 3>* uvs = nullptr) {
         // The corners read in place, not copied: copies of 24-byte vectors read back in
         // 16-byte halves stalled the store buffer, once per triangle.
         const Vec3& p0 = vertices_[corners[0]];
@@ -218,6 +271,11 @@ class WorldBuilder {
         box.extend(p2);
         if (object_bounds_.size() <= object_) object_bounds_.resize(object_ + 1);
         object_bounds_[object_].extend(box);
+        // Texture coordinates, per triangle from the first that has any on.
+        if (uvs || !pending_uvs_.empty()) {
+            pending_uvs_.resize(triangles_.size(), {kNoUvs, kNoUvs, kNoUvs});
+            pending_uvs_.push_back(uvs ? *uvs : std::array{kNoUvs, kNoUvs, kNoUvs});
+        }
         PendingTriangle& t = triangles_.emplace_back();
         t.corners = corners;
         t.info = {mat, normal_index, object_, 0};
@@ -254,6 +312,7 @@ class WorldBuilder {
         std::vector<PolygonShape> polygons;
         std::vector<std::uint32_t> polygon_material;
         d.triangle_info.reserve(triangles_.size());
+        if (!pending_uvs_.empty()) d.triangle_uvs.reserve(triangles_.size());
         d.triangle_blocks.reserve(triangles_.size() / 3);
         const auto& order = bvh2.order();
         std::vector<std::uint32_t> leaf_triangles;  // one leaf's, the buffer reused
@@ -310,6 +369,12 @@ class WorldBuilder {
                     t.info.slot = 4 * index + static_cast<std::uint32_t>(lane);
                     block.triangle[lane] = static_cast<std::uint32_t>(d.triangle_info.size());
                     d.triangle_info.push_back(t.info);
+                    if (!pending_uvs_.empty()) {
+                        const std::uint32_t p = leaf_triangles[k];
+                        d.triangle_uvs.push_back(p < pending_uvs_.size()
+                                                     ? pending_uvs_[p]
+                                                     : std::array{kNoUvs, kNoUvs, kNoUvs});
+                    }
                 }
                 for (; lane < 4; ++lane)
                     block.triangle[lane] = kNoTriangle;
@@ -327,6 +392,7 @@ class WorldBuilder {
         d.polygon_material = std::move(polygon_material);
         d.info.triangles = triangles_.size();
         triangles_ = {};
+        pending_uvs_ = {};
         vertices_ = {};
         kinds_ = {};
         d.info.primitives = d.items.size();
@@ -368,6 +434,7 @@ class WorldBuilder {
     std::unique_ptr<WorldData> d_;
     std::map<std::string, std::uint32_t> named_;
     LargeVector<PendingTriangle> triangles_;
+    std::vector<std::array<std::uint32_t, 3>> pending_uvs_;  // per triangles_, where any has
     LargeVector<Vec3> vertices_;       // the triangles' corners, in world coordinates
     std::vector<Aabb> object_bounds_;  // per object: the box of its triangles
     // Per primitive, in the order added: its box for the BVH (grouped: a triangle), and on a
@@ -377,6 +444,7 @@ class WorldBuilder {
     LargeVector<PrimRef> kinds_;  // per primitive, in the order added
     std::uint32_t object_ = 0;
     std::uint64_t dropped_ = 0;
+    std::uint64_t normals_replaced_ = 0;  // triangles shaded flat for a normal unusable
 };
 
 }  // namespace
@@ -403,7 +471,10 @@ std::uint64_t world_bytes(const detail::WorldData& d) {
         held_bytes(d.polygons) + held_bytes(d.polygon_material) + held_bytes(d.polygon_vertices) +
         held_bytes(d.planes) + held_bytes(d.plane_material) + held_bytes(d.bvh.nodes()) +
         held_bytes(d.items) + held_bytes(d.item_bounds) + held_bytes(d.light_buffers) +
-        held_bytes(d.item_neighbours) + held_bytes(d.sphere_item);
+        held_bytes(d.item_neighbours) + held_bytes(d.sphere_item) + held_bytes(d.textures) +
+        held_bytes(d.material_texture) + held_bytes(d.uvs) + held_bytes(d.triangle_uvs);
+    for (const auto& texture : d.textures)
+        bytes += held_bytes(texture.linear);
     for (const auto& buffer : d.light_buffers)
         bytes += buffer.heap_bytes();
     return bytes;

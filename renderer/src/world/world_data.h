@@ -15,6 +15,7 @@
 #include "world/plane_shape.h"
 #include "world/polygon_shape.h"
 #include "world/sphere_shape.h"
+#include "world/texture.h"
 #include "world/triangle4.h"
 
 namespace tessera::detail {
@@ -37,6 +38,7 @@ struct PrimRef {
 };
 
 inline constexpr std::uint32_t kNoNormals = 0xffffffffu;
+inline constexpr std::uint32_t kNoUvs = 0xffffffffu;
 
 // Per triangle, what shading needs but the intersection test does not (kept apart, so the
 // triangles the traversal reads stay dense).
@@ -65,6 +67,14 @@ struct WorldData {
     Color ambient;
 
     std::vector<Material> materials;  // index 0 is the default material
+    // Where a scene has textures: per material, its index in `textures` or kNoTexture (empty
+    // without any, so that an untextured scene's shading tests one thing).
+    std::vector<WorldTexture> textures;
+    std::vector<std::uint32_t> material_texture;
+    // Where a mesh has texture coordinates: the pool of them, and per triangle (as
+    // triangle_info) the three of its corners, kNoUvs for a triangle without; empty without.
+    std::vector<std::array<double, 2>> uvs;
+    std::vector<std::array<std::uint32_t, 3>> triangle_uvs;
     std::vector<LightSource> lights;
 
     LargeVector<Triangle4> triangle_blocks;

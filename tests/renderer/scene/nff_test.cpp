@@ -3,13 +3,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <initializer_list>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <variant>
 
 #include "core/polygon.h"
 #include "scene_files.h"
 #include "tessera/nff.h"
+#include "tessera/render.h"
 #include "tessera/world.h"
 
 namespace tessera {
@@ -635,6 +639,254 @@ TEST(NffReader, ParseSceneTextPicksTheReaderByNameOrText) {
     auto bad_json = parse_scene_text("{\"objects\": [}", "-");
     ASSERT_FALSE(bad_json.has_value());
     EXPECT_EQ(bad_json.error().code, ErrorCode::malformed_json);
+}
+
+// ---- the SPD generators' output, in any line layout
+
+// Scenes shaped like the SPD's rings, tree, mount, tetra and teapot (-t) at a small size, each
+// entity written as the SPD's lib output routines write it (libpr1.c, libpr2.c, libini.c):
+// `v` and its six lines, `b`, `l x y z`, `f` with eight numbers, `s` on one line, `c` with
+// all eight numbers on one line, `p n` / `pp n` and a vertex a line.
+class SpdWriter {
+  public:
+    std::string text;
+
+    void view(double angle) {
+        text += "v\nfrom " + g(2.1) + " " + g(1.3) + " " + g(1.7) + "\nat 0 0 0\nup 0 0 1\n";
+        text += "angle " + g(angle) + "\nhither 1\nresolution 512 512\n";
+    }
+    void background(double r, double gr, double b) { line("b", {r, gr, b}); }
+    void light(double x, double y, double z) { line("l", {x, y, z}); }
+    void material(double r, double gr, double b, double kd, double ks, double t, double ior) {
+        line("f", {r, gr, b, kd, ks, 3.0827, t, ior});
+    }
+    void sphere(double x, double y, double z, double radius) { line("s", {x, y, z, radius}); }
+    void cone(double bx, double by, double bz, double br, double ax, double ay, double az,
+              double ar) {
+        line("c", {bx, by, bz, br, ax, ay, az, ar});
+    }
+    void polygon(const std::vector<Vec3>& vertices) {
+        text += "p " + std::to_string(vertices.size()) + "\n";
+        for (const Vec3& v : vertices)
+            text += g(v.x) + " " + g(v.y) + " " + g(v.z) + "\n";
+    }
+    void patch(const std::vector<Vec3>& vertices, const std::vector<Vec3>& normals) {
+        text += "pp " + std::to_string(vertices.size()) + "\n";
+        for (std::size_t i = 0; i < vertices.size(); ++i) {
+            const Vec3 &v = vertices[i], &n = normals[i];
+            text += g(v.x) + " " + g(v.y) + " " + g(v.z) + " " + g(n.x) + " " + g(n.y) + " " +
+                    g(n.z) + "\n";
+        }
+    }
+
+  private:
+    static std::string g(double x) {  // printf's %g, as the SPD writes every number
+        char buffer[32];
+        std::snprintf(buffer, sizeof buffer, "%g", x);
+        return buffer;
+    }
+    void line(const char* entity, std::initializer_list<double> numbers) {
+        text += entity;
+        for (const double x : numbers)
+            text += " " + g(x);
+        text += "\n";
+    }
+};
+
+// rings: pentagonal rings of cylinders with a sphere at each corner, against a background
+// polygon, three lights.
+std::string rings_like() {
+    SpdWriter w;
+    w.view(30);
+    w.background(0, 0, 0);
+    for (const double x : {4.0, -3.0, 1.0})
+        w.light(x, 3, 4);
+    w.material(1, 1, 1, 0.8, 0, 0, 0);
+    w.polygon({{-12, -12, -0.5}, {12, -12, -0.5}, {12, 12, -0.5}, {-12, 12, -0.5}});
+    for (int ring = 0; ring < 2; ++ring) {
+        w.material(ring, 0.5, 1 - ring, 0.5, 0.5, 0, 0);
+        for (int k = 0; k < 5; ++k) {
+            const double a0 = 2 * kPi * k / 5, a1 = 2 * kPi * (k + 1) / 5, z = ring;
+            w.sphere(std::cos(a0), std::sin(a0), z, 0.1);
+            w.cone(std::cos(a0), std::sin(a0), z, 0.05, std::cos(a1), std::sin(a1), z, 0.05);
+        }
+    }
+    return w.text;
+}
+
+// tree: branches as cones narrowing upward, leaves as spheres, a ground polygon, seven lights.
+std::string tree_like() {
+    SpdWriter w;
+    w.view(45);
+    w.background(0.078, 0.361, 0.753);
+    for (int k = 0; k < 7; ++k)
+        w.light(std::cos(k), std::sin(k), 5);
+    w.material(0.55, 0.4, 0.2, 0.75, 0, 0, 0);
+    w.cone(0, 0, 0, 0.2, 0, 0, 1, 0.1);
+    w.cone(0, 0, 1, 0.1, 0.3, 0, 1.5, 0.05);
+    w.cone(0, 0, 1, 0.1, -0.3, 0.1, 1.4, 0.05);
+    w.material(0, 0.4, 0, 1, 0, 0, 0);
+    w.sphere(0.3, 0, 1.5, 0.08);
+    w.sphere(-0.3, 0.1, 1.4, 0.08);
+    w.material(0.2, 0.6, 0.2, 1, 0, 0, 0);
+    w.polygon({{-5, -5, 0}, {5, -5, 0}, {5, 5, 0}, {-5, 5, 0}});
+    return w.text;
+}
+
+// mount: a fractal grid of triangles, four glass spheres over it, one light.
+std::string mount_like() {
+    SpdWriter w;
+    w.view(60);
+    w.background(0, 0, 0);
+    w.light(-100, -100, 100);
+    w.material(1, 0.9, 0.7, 0.5, 0, 0, 0);
+    auto height = [](int i, int j) { return 0.1 * ((i * 7 + j * 13) % 5); };
+    const int n = 4;
+    for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+            const double x = i, y = j;
+            const Vec3 a{x, y, height(i, j)}, b{x + 1, y, height(i + 1, j)},
+                c{x + 1, y + 1, height(i + 1, j + 1)}, d{x, y + 1, height(i, j + 1)};
+            w.polygon({a, b, c});
+            w.polygon({a, c, d});
+        }
+    }
+    w.material(1, 1, 1, 0.1, 0.1, 0.9, 1.5);
+    for (int k = 0; k < 4; ++k)
+        w.sphere(0.5 + k, 2, 1.5, 0.4);
+    return w.text;
+}
+
+// tetra: a recursive tetrahedral pyramid of triangles (level 1: four tetrahedra), one light.
+std::string tetra_like() {
+    SpdWriter w;
+    w.view(45);
+    w.background(0.078, 0.361, 0.753);
+    w.light(1.9, 1.3, 1.7);
+    w.material(1, 0.2, 0.2, 0.8, 0, 0, 0);
+    const Vec3 corner[4] = {{1, 1, 1}, {-1, -1, 1}, {-1, 1, -1}, {1, -1, -1}};
+    for (const Vec3& apex : corner) {
+        Vec3 v[4];
+        for (int k = 0; k < 4; ++k)
+            v[k] = apex + 0.5 * (corner[k] - apex);
+        w.polygon({v[0], v[1], v[2]});
+        w.polygon({v[0], v[3], v[1]});
+        w.polygon({v[0], v[2], v[3]});
+        w.polygon({v[1], v[3], v[2]});
+    }
+    return w.text;
+}
+
+// teapot as `teapot -t` writes it: triangle patches with a normal per vertex.
+std::string patches_like() {
+    SpdWriter w;
+    w.view(40);
+    w.light(-3.1, 9.8, 12.1);
+    w.light(11.3, 5.1, 8.8);
+    w.material(1, 0.5, 0.2, 0.7, 0.3, 0, 0);
+    for (int k = 0; k < 6; ++k) {
+        const double a0 = 2 * kPi * k / 6, a1 = 2 * kPi * (k + 1) / 6;
+        const Vec3 p0{std::cos(a0), std::sin(a0), 0}, p1{std::cos(a1), std::sin(a1), 0};
+        w.patch({{0, 0, 1}, p0, p1}, {{0, 0, 1}, p0, p1});
+    }
+    return w.text;
+}
+
+bool is_keyword(std::string_view word) {
+    for (const char* k : {"v", "from", "at", "up", "angle", "hither", "resolution", "b", "l", "f",
+                          "c", "s", "p", "pp"}) {
+        if (word == k) return true;
+    }
+    return false;
+}
+
+// The same words laid out anew: `every` numbers to a line, each keyword beginning a line (and
+// `v` alone on its own); 0 puts an entity's numbers all on its own line.
+std::string relayout(const std::string& text, int every) {
+    std::istringstream in(text);
+    std::string word, out;
+    int on_line = 0;
+    bool after_v = false;
+    while (in >> word) {
+        const bool keyword = is_keyword(word);
+        if (keyword || after_v || (every > 0 && on_line == every)) {
+            if (!out.empty()) out += '\n';
+            on_line = 0;
+        } else {
+            out += ' ';
+        }
+        out += word;
+        after_v = word == "v";
+        if (!keyword) ++on_line;
+    }
+    return out + "\n";
+}
+
+void expect_same_scene(const Scene& a, const Scene& b) {
+    EXPECT_EQ(a.camera.position, b.camera.position);
+    EXPECT_EQ(a.camera.fov, b.camera.fov);
+    EXPECT_EQ(a.image.width, b.image.width);
+    EXPECT_EQ(a.render.background, b.render.background);
+    ASSERT_EQ(a.lights.size(), b.lights.size());
+    for (std::size_t i = 0; i < a.lights.size(); ++i) {
+        EXPECT_EQ(std::get<PointLight>(a.lights[i]).position,
+                  std::get<PointLight>(b.lights[i]).position);
+    }
+    ASSERT_EQ(a.materials.size(), b.materials.size());
+    for (const auto& [name, m] : a.materials) {
+        EXPECT_EQ(m.transparency, b.materials.at(name).transparency);
+        EXPECT_EQ(m.reflectivity, b.materials.at(name).reflectivity);
+    }
+    ASSERT_EQ(a.objects.size(), b.objects.size());
+    const auto sa = objects_of<Sphere>(a), sb = objects_of<Sphere>(b);
+    ASSERT_EQ(sa.size(), sb.size());
+    for (std::size_t i = 0; i < sa.size(); ++i) {
+        EXPECT_EQ(sa[i].center, sb[i].center);
+        EXPECT_EQ(sa[i].radius, sb[i].radius);
+    }
+    const auto pa = objects_of<Polygon>(a), pb = objects_of<Polygon>(b);
+    ASSERT_EQ(pa.size(), pb.size());
+    for (std::size_t i = 0; i < pa.size(); ++i)
+        EXPECT_EQ(pa[i].vertices, pb[i].vertices);
+    expect_same_meshes(a, b);
+}
+
+struct GeneratedScene {
+    const char* name;
+    std::string text;
+    std::size_t spheres, polygons, mesh_triangles, lights;
+};
+
+TEST(NffReader, TheSpdGeneratorsOutputLoadsInAnyLineLayout) {
+    // A cone or cylinder is 64 triangles (32 segments), a `p 3` or a `pp 3` one triangle.
+    const GeneratedScene scenes[] = {
+        {"rings", rings_like(), 10, 1, 10 * 64, 3}, {"tree", tree_like(), 2, 1, 3 * 64, 7},
+        {"mount", mount_like(), 4, 0, 32, 1},       {"tetra", tetra_like(), 0, 0, 16, 1},
+        {"teapot -t", patches_like(), 0, 0, 6, 2},
+    };
+    for (const GeneratedScene& g : scenes) {
+        SCOPED_TRACE(g.name);
+        const Scene s = parse_ok(g.text);
+        EXPECT_EQ(objects_of<Sphere>(s).size(), g.spheres);
+        EXPECT_EQ(objects_of<Polygon>(s).size(), g.polygons);
+        std::size_t triangles = 0;
+        for (const Mesh& m : objects_of<Mesh>(s))
+            triangles += m.triangles.size();
+        EXPECT_EQ(triangles, g.mesh_triangles);
+        EXPECT_EQ(s.lights.size(), g.lights);
+        EXPECT_EQ(s.image.width, 512);
+        // Every layout of the same words reads as the same scene: an entity's numbers on its
+        // own line, one word a line, and runs of 2, 3 and 5 numbers broken anywhere.
+        for (const int every : {0, 1, 2, 3, 5}) {
+            SCOPED_TRACE(every);
+            const std::string text = relayout(g.text, every);
+            expect_same_scene(s, parse_ok(text));
+        }
+        // And it renders under the SPD procedure (at a small size: only that it renders).
+        Scene small = s;
+        small.image = {24, 24};
+        EXPECT_GT(render(World(spd_procedure(std::move(small)))).stats.camera_hits, 0u);
+    }
 }
 
 // ---- the SPD files

@@ -434,9 +434,9 @@ TEST(SceneJson, RefusesMissingRequiredKeys) {
         {with_object(R"({"type": "mesh", "triangles": []})"), "/objects/0/positions",
          "/objects/0/positions: is required"},
         {with_object(R"({"type": "mesh"})"), "/objects/0",
-         "/objects/0: must have either positions and triangles, or obj, not both"},
+         "/objects/0: must have one of: positions and triangles, obj, or file"},
         {with_object(R"({"type": "mesh", "obj": "", "positions": []})"), "/objects/0",
-         "/objects/0: must have either positions and triangles, or obj, not both"},
+         "/objects/0: must have one of: positions and triangles, obj, or file"},
         {with_object(R"({"type": "mesh", "obj": "", "normals": []})"), "/objects/0/normals",
          "/objects/0/normals: goes with positions and triangles; in obj, normals are vn "
          "statements"},

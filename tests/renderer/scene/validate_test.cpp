@@ -439,7 +439,14 @@ TEST(Validate, ObjMeshProblemsPointAtTheObjText) {
         m.normal_indices = {{0, 0, 0}, {Mesh::kNoNormals, Mesh::kNoNormals, Mesh::kNoNormals}};
         return m;
     };
-    expect_accepted({{"valid", [&](Scene& s) { obj_mesh(s); }, "", ""}});
+    // A zero normal is the OBJ reader's stand-in for a vn that cannot shade (it warns): the
+    // World shades the triangles naming it flat.
+    expect_accepted({{"valid", [&](Scene& s) { obj_mesh(s); }, "", ""},
+                     {"zero normal",
+                      [&](Scene& s) {
+                          obj_mesh(s).normals[0] = {0, 0, 0};
+                      },
+                      "", ""}});
     expect_refused({
         {"vertex index",
          [&](Scene& s) {
@@ -451,11 +458,6 @@ TEST(Validate, ObjMeshProblemsPointAtTheObjText) {
              obj_mesh(s).normal_indices[1] = {0, 0, 1};
          },
          "/objects/4/obj", "triangle 1: normal index 1 is out of range (1 normals)"},
-        {"zero normal",
-         [&](Scene& s) {
-             obj_mesh(s).normals[0] = {0, 0, 0};
-         },
-         "/objects/4/obj", "has a zero-length normal"},
     });
 }
 

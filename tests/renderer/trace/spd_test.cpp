@@ -1,4 +1,4 @@
-// The SPD test procedure (spd_procedure) and the ray counts it gives for the two SPD scenes,
+// The SPD test procedure (spd_procedure) and the ray counts it gives for the SPD scenes,
 // against the statistics published for them (scenes/spd/README.md).
 #include <gtest/gtest.h>
 
@@ -10,6 +10,7 @@
 #include "scene_files.h"
 #include "tessera/nff.h"
 #include "tessera/render.h"
+#include "tessera/work_estimate.h"
 #include "tessera/world.h"
 
 namespace tessera {
@@ -85,38 +86,51 @@ TEST(Spd, ANffSceneGets513By513RaysThroughItsPixelCorners) {
 struct Published {
     const char* name;
     std::uint64_t hits, reflected, refracted, shadow;
+    // Largest relative difference allowed, per count: 0.1% where this tracer follows the SPD
+    // procedure as the published counts were measured (docs/nff.md).
+    double tolerance = 0.001;
+    double refracted_tolerance = 0.001;
 };
 
-// Within 0.1% of the published count, as docs/nff.md and docs/performance.md claim (both zero
-// counts as equal); any classical ray tracer lands within 10%, this one within 0.1%.
-void expect_close(const char* what, std::uint64_t measured, std::uint64_t published) {
+// Within `tolerance` of the published count (both zero counts as equal); any classical ray
+// tracer lands within 10%.
+void expect_close(const char* what, std::uint64_t measured, std::uint64_t published,
+                  double tolerance) {
     const double m = static_cast<double>(measured), p = static_cast<double>(published);
-    EXPECT_LE(std::abs(m - p), 0.001 * p)
+    EXPECT_LE(std::abs(m - p), tolerance * p)
         << what << ": measured " << measured << ", published " << published;
 }
 
-void check_published(const Published& published) {
-    const std::string path = std::string(TESSERA_SCENES_DIR) + "/spd/" + published.name + ".nff";
+RenderStats spd_stats(const char* name) {
+    const std::string path = std::string(TESSERA_SCENES_DIR) + "/spd/" + name + ".nff";
     auto parsed = parse_nff(testing::read_file(path));
-    ASSERT_TRUE(parsed.has_value()) << path << ": " << parsed.error().message;
-    const World world(spd_procedure(std::move(parsed).value()));
+    if (!parsed.has_value()) {
+        ADD_FAILURE() << path << ": " << parsed.error().message;
+        return {};
+    }
     RenderOptions options;
     options.threads = 2;
-    const RenderStats s = render(world, options).stats;
+    return render(World(spd_procedure(std::move(parsed).value())), options).stats;
+}
+
+void check_published(const Published& published) {
+    const RenderStats s = spd_stats(published.name);
     EXPECT_EQ(s.camera_rays, 513u * 513u);
-    auto report = [&](const char* what, std::uint64_t measured, std::uint64_t expected) {
+    auto report = [&](const char* what, std::uint64_t measured, std::uint64_t expected,
+                      double tolerance) {
         const double percent =
             100.0 * (static_cast<double>(measured) - expected) / (expected > 0 ? expected : 1);
         std::cout << published.name << " " << what << ": measured " << measured << ", published "
                   << expected << " (" << (percent >= 0 ? "+" : "") << percent << "%)\n";
         ::testing::Test::RecordProperty(std::string(what) + "_measured", std::to_string(measured));
         ::testing::Test::RecordProperty(std::string(what) + "_published", std::to_string(expected));
-        expect_close(what, measured, expected);
+        expect_close(what, measured, expected, tolerance);
     };
-    report("camera_hits", s.camera_hits, published.hits);
-    report("reflection_rays", s.reflection_rays, published.reflected);
-    report("refraction_rays", s.refraction_rays, published.refracted);
-    report("shadow_rays", s.shadow_rays, published.shadow);
+    report("camera_hits", s.camera_hits, published.hits, published.tolerance);
+    report("reflection_rays", s.reflection_rays, published.reflected, published.tolerance);
+    report("refraction_rays", s.refraction_rays, published.refracted,
+           published.refracted_tolerance);
+    report("shadow_rays", s.shadow_rays, published.shadow, published.tolerance);
     std::cout << published.name << " triangles_dropped: " << s.triangles_dropped << ", " << s.ms
               << " ms\n";
 }
@@ -127,6 +141,75 @@ TEST(Spd, BallsRayCountsMatchThePublishedOnes) {
 
 TEST(Spd, TeapotRayCountsMatchThePublishedOnes) {
     check_published({"teapot", 161120, 225248, 0, 407656});
+}
+
+// Gears: transparent polygonal solids of Ks 0. The SPD's rule 8 (a reflected ray at every
+// hit on a transmitter) brings reflected and shadow rays within 0.1%. Refracted rays fall
+// short by the hits under total internal reflection, which spawn none (its rule 9), while
+// the published count evidently has one for them too (docs/nff.md): within 5%, not 0.1%.
+TEST(Spd, GearsRayCountsMatchThePublishedOnes) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    // Three million rays, several seconds under a sanitizer: the counts are checked in
+    // Release; Rule8ATransparentHit... checks the rule everywhere.
+    GTEST_SKIP() << "Release only";
+#endif
+    check_published({"gears", 245086, 304643, 207564, 2246955, 0.001, 0.05});
+}
+
+// Rule 8 on its own: one level of child rays from a glass sphere of reflectivity 0 that fills
+// the view. Every camera ray enters the glass (no total internal reflection from outside), so
+// each spawns a refracted ray, and under spd_rays a reflected one too.
+RenderStats glass_sphere_stats(bool spd_rays) {
+    Scene scene;
+    scene.image = {16, 16};
+    scene.camera.fov = 12;
+    Material glass;
+    glass.transparency = 0.9;
+    glass.ior = 1.5;
+    scene.objects.push_back(Sphere{{0, 0, 0}, 1, glass});
+    scene.lights.push_back(PointLight{{0, 5, -5}});
+    scene.render.max_depth = 1;
+    scene.render.min_weight = 0;
+    scene.render.spd_rays = spd_rays;
+    return render(World(std::move(scene))).stats;
+}
+
+TEST(Spd, Rule8ATransparentHitSpawnsAReflectedRayWhateverItsWeight) {
+    const RenderStats spd = glass_sphere_stats(true);
+    ASSERT_EQ(spd.camera_hits, 16u * 16u);
+    EXPECT_EQ(spd.refraction_rays, spd.camera_hits);
+    EXPECT_EQ(spd.reflection_rays, spd.camera_hits);
+    // A normal render traces no reflected ray of weight 0.
+    const RenderStats normal = glass_sphere_stats(false);
+    EXPECT_EQ(normal.refraction_rays, normal.camera_hits);
+    EXPECT_EQ(normal.reflection_rays, 0u);
+}
+
+TEST(Spd, TheWorkBoundCountsRule8sReflectedRays) {
+    // Glass of reflectivity 0 alone: without rule 8 a hit has one child (refracted, or
+    // reflected under total internal reflection); with it, two.
+    Scene scene;
+    scene.image = {16, 16};
+    scene.camera.fov = 12;
+    Material glass;
+    glass.transparency = 0.9;
+    glass.ior = 1.5;
+    scene.objects.push_back(Sphere{{0, 0, 0}, 1, glass});
+    scene.lights.push_back(PointLight{{0, 5, -5}});
+    scene.render.max_depth = 4;
+    scene.render.min_weight = 0;
+    const double normal = worst_case_rays_per_sample(scene);
+    scene.render.spd_rays = true;
+    const double spd = worst_case_rays_per_sample(scene);
+    EXPECT_EQ(normal, 2 * 5);                  // five levels of one hit and its shadow ray
+    EXPECT_EQ(spd, 2 * (1 + 2 + 4 + 8 + 16));  // a binary tree of them
+    const RenderStats s = render(World(std::move(scene))).stats;
+    EXPECT_LE(static_cast<double>(s.rays()), spd * 16 * 16);
+}
+
+TEST(Spd, TheProcedureSetsRule8AndNormalRendersDoNot) {
+    EXPECT_FALSE(RenderSettings{}.spd_rays);
+    EXPECT_TRUE(spd_procedure(Scene{}).render.spd_rays);
 }
 
 }  // namespace

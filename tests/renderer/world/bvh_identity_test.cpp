@@ -269,13 +269,13 @@ struct Recorded {
     std::uint64_t hash;
 };
 constexpr Recorded kRecorded[] = {
-    {"terrain30k", 0x1321f61fb1f90ffbull},     {"terrain250k", 0xc550382cda21c3c0ull},
-    {"soup", 0xf247db75e7a82716ull},           {"mixed_small", 0xdf330ccdf4caef32ull},
-    {"mixed_large", 0x9f19a07302341f90ull},    {"lopsided", 0x29ab5a20992a9438ull},
-    {"signed_zeros", 0x102aa56d0d4411efull},   {"glass", 0x5361f905fe9f8788ull},
-    {"mesh-obj", 0xe06d5dd2888c18faull},       {"minimal", 0xbf710b1904ffb584ull},
-    {"seed-classic", 0xf949ec3ea6342e9bull},   {"soft-shadows", 0xb4a5ea5588023c09ull},
-    {"whitted", 0xf0a983ea3ee95cdbull},        {"bvh_random", 0x2674fea974ae14dfull},
+    {"terrain30k", 0x81f36a16ff5120b4ull},     {"terrain250k", 0x30a95238a3fa8039ull},
+    {"soup", 0x3c9ecd2cb15e4279ull},           {"mixed_small", 0x9b5f1bf792d50cdfull},
+    {"mixed_large", 0x7e5a7ba3fceb3b78ull},    {"lopsided", 0x7267c9a56a074acbull},
+    {"signed_zeros", 0x9cc30291ad86ce67ull},   {"glass", 0x26b6732073d17e01ull},
+    {"mesh-obj", 0x20328d1fba352c5dull},       {"minimal", 0x34aac7e6d41f170cull},
+    {"seed-classic", 0x61e7629aa34d4c5cull},   {"soft-shadows", 0xd8f440ca3f5648abull},
+    {"whitted", 0xcf9adb1881c322cdull},        {"bvh_random", 0x2674fea974ae14dfull},
     {"bvh_random_mix", 0xe3a7fdb64eee9515ull},
 };
 

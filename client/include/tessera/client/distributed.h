@@ -13,9 +13,11 @@
 #include <string_view>
 #include <vector>
 
+#include "tessera/client/scene_id.h"
 #include "tessera/expected.h"
 #include "tessera/image_io.h"
 #include "tessera/region.h"
+#include "tessera/scene.h"
 
 namespace tessera::client {
 
@@ -71,6 +73,11 @@ struct DistributedResult {
     int retries = 0;
     std::vector<std::string> retry_log;  // one line a retried attempt: tile, server, why
     std::vector<ServerReport> servers;
+    // What the servers said reading the scene replaced or left out (their scene answers'
+    // "warnings"), each once however many servers said it, in the order first said; and how
+    // many more a server left out of its list (the most any one did).
+    std::vector<SceneWarning> warnings;
+    std::uint64_t warnings_more = 0;
     // Where the time went: hashing, asking and uploading before the first tile (wall time,
     // plus any upload again later), the servers' World builds (the longest server's), the
     // servers' tracing and encoding (summed over tiles, from their answer headers), the rest
@@ -89,6 +96,14 @@ struct DistributedError {
 // Renders `scene_text` (JSON or NFF), which is not parsed here: the servers validate it and
 // say its size.
 Expected<DistributedResult, DistributedError> render_distributed(std::string_view scene_text,
+                                                                 const DistributedOptions& options);
+
+// The same for a scene that names files (a mesh's "file", an OBJ's mtllib, textures): they
+// go with the scene to each server as a multipart body (docs/http-api.md "Files"), and the
+// scene's id covers them (scene_id.h). `files` by the paths the scene names them by, as
+// DiskFiles (disk_files.h) reads them.
+Expected<DistributedResult, DistributedError> render_distributed(std::string_view scene_text,
+                                                                 const SceneFileParts& files,
                                                                  const DistributedOptions& options);
 
 }  // namespace tessera::client
