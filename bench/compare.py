@@ -4,14 +4,18 @@
     bench/compare.py [--quick] [--out DIR] [--threads 1,2] [--size WxH]
 
 - POV-Ray 3.7 on the Whitted and soft-shadow scenes (bench/peers/povray), at the same size,
-  samples and depth: Tessera's trace time against
-  POV-Ray's own "Trace Time", with both programs' wall time beside it. Each side's best of
-  three rounds that alternate the two programs.
+  samples and depth: Tessera's trace time against POV-Ray's own "Trace Time", in all and per
+  ray, with both programs' wall time beside it. Each side's best of three rounds that
+  alternate the two programs.
 - POV-Ray on the 1M-triangle terrain of mesh.pov (gen_mesh.py), for reference.
 - Intel Embree 3 on the same rays over terrains of 1k to 4M triangles (bench/embree_bench).
 - The SPD scenes (scenes/spd) under the SPD procedure: times, and ray counts against the
   published ones.
-- PNG encoding against the trace time of the Whitted scene.
+- PNG encoding against the trace time of the Whitted scene (the CLI's --stats), and whether
+  its bytes are the same on every thread count.
+- The 4M-triangle terrain's render: its peak resident memory.
+- HTTP: a 32x32 render's time beyond the server's own X-Render-Ms + X-Encode-Ms (http_bench).
+- Issue 22's targets, each with its worst measured value and whether it is met (TARGETS).
 
 Peers missing from the machine are installed from Debian (povray, libembree-dev) when this
 runs as root; otherwise their rows are skipped with a note. Results go to DIR (default
@@ -42,6 +46,15 @@ SPD_PUBLISHED = {  # scenes/spd/README.md: eye rays that hit, reflected, refract
     "balls": (263169, 175095, 0, 954368),
     "teapot": (161120, 225248, 0, 407656),
 }
+# Issue 22's targets: the most each ratio may be (docs/performance.md, "Speed against the peers").
+TARGETS = {
+    "packets": 1.0,  # Tessera's time / Embree's 16-ray packets, primary and shadow rays
+    "build": 1.0,  # Tessera's build / Embree's default (RTC_BUILD_QUALITY_MEDIUM), same threads
+    "bytes_per_triangle": 40.0,  # the BVH and the triangle data
+    "povray": 0.15,  # Tessera's trace time / POV-Ray's, whitted and soft-shadows
+    "png_share": 0.10,  # PNG encoding / the whitted trace, at the most threads of the run
+    "http_ms": 0.5,  # 32x32 over HTTP beyond X-Render-Ms + X-Encode-Ms, p50
+}
 
 
 def run(cmd, **kw):
@@ -66,8 +79,9 @@ def ensure_peers(notes):
 
 def build():
     # The release build as users get it: with the renderer's profile (scripts/build-release.sh).
-    run([os.path.join(ROOT, "scripts", "build-release.sh"), "--", "render_bench", "tessera"]
-        + (["embree_bench"] if os.path.exists("/usr/include/embree3/rtcore.h") else []), cwd=ROOT)
+    embree = os.path.exists("/usr/include/embree3/rtcore.h")
+    run([os.path.join(ROOT, "scripts", "build-release.sh"), "--", "render_bench", "tessera",
+         "http_bench"] + (["embree_bench"] if embree else []), cwd=ROOT)
 
 
 def peers_dir():
@@ -121,6 +135,116 @@ def tessera_wall(s, threads):
         run([os.path.join(BUILD, "client", "tessera"), "render", path, "-o",
              os.path.join(d, "out.png"), "--threads", str(threads)])
         return time.monotonic() - start, read_png(os.path.join(d, "out.png"))
+
+
+def per_ray_ratio(row, p):
+    """Tessera's time per ray (its stats' rays) over POV-Ray's (its Rays + Shadow Ray Tests):
+    the two do not trace the same number of rays."""
+    if not p["rays"] or not row["rays"]:
+        return None
+    return (row["tessera_s"] / row["rays"]) / (p["trace_s"] / p["rays"])
+
+
+def cli_png(scene_path, size, threads, repeat):
+    """`tessera render --stats` of the scene at `size` on each thread count, `repeat` times:
+    the best encoding and trace times (its encode_ms and ms) per thread count, and whether
+    every PNG written, on any thread count, has the same bytes."""
+    w, h = (int(v) for v in size.split("x"))
+    with open(scene_path) as f:
+        s = json.load(f)
+    s["image"] = {"width": w, "height": h}
+    best, images = {}, set()
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "scene.json")
+        with open(path, "w") as f:
+            json.dump(s, f)
+        for _ in range(repeat):
+            for t in threads:
+                out = os.path.join(d, f"out-{t}.png")
+                p = run([os.path.join(BUILD, "client", "tessera"), "render", path, "-o", out,
+                         "--threads", str(t), "--stats"])
+                st = json.loads(p.stderr.strip().splitlines()[-1])
+                with open(out, "rb") as f:
+                    png = f.read()
+                images.add(png)
+                b = best.setdefault(t, {"encode_ms": math.inf, "ms": math.inf})
+                b["encode_ms"] = min(b["encode_ms"], st["encode_ms"])
+                b["ms"] = min(b["ms"], st["ms"])
+                b["png_bytes"] = len(png)
+    return best, len(images) == 1
+
+
+def http_overhead(repeat):
+    """http_bench's overhead measure alone: a 32x32 render through POST /v1/render, the time
+    beyond the server's own X-Render-Ms + X-Encode-Ms (p50, p90) and the library's time."""
+    p = run([os.path.join(BUILD, "bench", "http_bench"), "--overhead-only", "--repeat",
+             str(repeat)])
+    m = re.search(r"overhead\s+(\d+)x(\d+), \d+ renders each way: library median ([\d.]+) ms, "
+                  r"HTTP median ([\d.]+) ms.*beyond its X-Render-Ms \+ X-Encode-Ms: p50 ([\d.]+) "
+                  r"ms, p90 ([\d.]+) ms", p.stdout)
+    if not m:
+        raise RuntimeError(f"http_bench printed no overhead line: {p.stdout[-400:]}")
+    return {"size": f"{m.group(1)}x{m.group(2)}", "library_ms": float(m.group(3)),
+            "http_ms": float(m.group(4)), "beyond_p50_ms": float(m.group(5)),
+            "beyond_p90_ms": float(m.group(6))}
+
+
+def targets(rows):
+    """Issue 22's targets: per target, the worst value of this run against its limit (None
+    where the run has no such rows, its peer missing)."""
+    emb = [r for r in rows if r["comparison"] == "embree"]
+    pov = [r for r in rows if r["comparison"] == "povray" and "ratio" in r
+           and not r["scene"].startswith("terrain")]
+    per_ray = [r for r in pov if r.get("per_ray_ratio") is not None]
+    png = [r for r in rows if r["comparison"] == "png"]
+    png_top = [r for r in png if r["threads"] == max(q["threads"] for q in png)]
+    http = [r for r in rows if r["comparison"] == "http"]
+    mem = [r for r in rows if r["comparison"] == "memory"]
+    worst = lambda xs: max(xs) if xs else None
+    big = _triangles(mem[0]["triangles"]).replace(" ", "") if mem else "4M"
+    out = [
+        ("1", "primary rays / Embree 16-ray packets", worst([r["ratio16_primary"] for r in emb]),
+         TARGETS["packets"], "x"),
+        ("1", "shadow rays / Embree 16-ray packets", worst([r["ratio16_shadow"] for r in emb]),
+         TARGETS["packets"], "x"),
+        ("1", "both / Embree 16-ray packets", worst([r["ratio16"] for r in emb]),
+         TARGETS["packets"], "x"),
+        ("2", "build / Embree default, same threads",
+         worst([r["build_default_ratio"] for r in emb]), TARGETS["build"], "x"),
+        ("3", "BVH + triangles, bytes per triangle",
+         worst([r["bytes_per_triangle"] for r in emb]), TARGETS["bytes_per_triangle"], "B"),
+        ("3", "the rest of the World, bytes per triangle",
+         worst([r["world_bytes_per_triangle"] - r["bytes_per_triangle"] for r in emb]), None, "B"),
+        ("3", f"peak RSS of the {big}-triangle render", worst([r["peak_rss_mb"] for r in mem]),
+         None, "MB"),
+        ("4", "trace time / POV-Ray's", worst([r["ratio"] for r in pov]), TARGETS["povray"], "x"),
+        ("4", "time per ray / POV-Ray's", worst([r["per_ray_ratio"] for r in per_ray]),
+         TARGETS["povray"], "x"),
+        ("5", "PNG encoding / whitted trace" + (f", {png_top[0]['threads']} threads" if png_top
+                                                else "") + ", CLI",
+         worst([r["share"] for r in png_top]), TARGETS["png_share"], "%"),
+        ("5", "the same in one process, warm (render_bench)",
+         worst([r["warm_share"] for r in png_top]), TARGETS["png_share"], "%"),
+        ("5", "PNG bytes the same on every thread count",
+         (0.0 if all(r["identical"] for r in png) else 1.0) if png else None, 0.0, "same"),
+        ("6", "32x32 over HTTP beyond X-Render-Ms + X-Encode-Ms, p50",
+         worst([r["beyond_p50_ms"] for r in http]), TARGETS["http_ms"], "ms"),
+    ]
+    return [{"target": t, "what": what, "worst": v, "limit": limit, "unit": unit,
+             "met": None if v is None or limit is None else v <= limit}
+            for t, what, v, limit, unit in out]
+
+
+def _target_value(v, unit):
+    if v is None:
+        return "-"
+    if unit == "%":
+        return f"{100 * v:.1f}%"
+    if unit == "same":
+        return "yes" if v == 0 else "no"
+    if unit == "x":
+        return f"{v:.2f}"
+    return f"{_sig(v)} {unit}"
 
 
 def povray(pov_dir, pov, size, threads, extra=(), lib=None):
@@ -296,25 +420,40 @@ def docs_block(rows, notes, stamp):
     out = [f"Run of `python3 bench/compare.py --write-docs` on {stamp['date']}: "
            f"{stamp['machine']}, {', '.join(t for t in (stamp['system'], stamp['compiler']) if t)}"
            f", {stamp['build']}, commit `{stamp['commit']}`.", ""]
+    goals = [t for t in targets(rows) if t["worst"] is not None]
+    if goals:
+        out += ["**Issue 22's targets** (the worst value of the run, 1 and 2 threads, every size; "
+                "the tables below give each):", "",
+                "| target | what | worst | at most | met |", "| --- | --- | --- | --- | --- |"]
+        for t in goals:
+            met = "" if t["met"] is None else "**yes**" if t["met"] else "no"
+            limit = "" if t["limit"] is None else _target_value(t["limit"], t["unit"])
+            out.append(f"| {t['target']} | {t['what']} | {_target_value(t['worst'], t['unit'])} "
+                       f"| {limit} | {met} |")
+        out.append("")
     pov = [r for r in rows if r["comparison"] == "povray"]
     if pov:
         out += [f"**Against POV-Ray 3.7** (its own \"Trace Time\"; {pov[0]['size']}, one sample, "
                 "max depth 8):", "",
-                "| scene | threads | Tessera | POV-Ray | ratio | Tessera rays | Tessera rays/s |",
-                "| --- | --- | --- | --- | --- | --- | --- |"]
+                "| scene | threads | Tessera | POV-Ray | ratio | Tessera rays | POV-Ray rays "
+                "| ratio per ray | Tessera rays/s |",
+                "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for r in pov:
             terrain = r["scene"].startswith("terrain")
             name = (f"terrain of {_triangles(int(r['scene'].split()[1])).replace(' ', '')} "
                     "triangles (mesh.pov)") if terrain else f"{r['scene']}.json"
+            mark = lambda v: (f"**{v:.2f}**" if not terrain and v <= TARGETS["povray"]
+                              else f"{v:.2f}")
             if "ratio" in r:
-                ratio = f"{r['ratio']:.2f}"
-                if not terrain and r["ratio"] <= 1 / 3:  # the target: a third of POV-Ray's time
-                    ratio = f"**{ratio}**"
+                ratio = mark(r["ratio"])
                 peer = f"{_sig(r['peer_s'])} s"
             else:
                 ratio = peer = "-"
+            peer_rays = _mega(r["peer_rays"]) if r.get("peer_rays") else "-"
+            per_ray = mark(r["per_ray_ratio"]) if r.get("per_ray_ratio") is not None else "-"
             out.append(f"| {name} | {r['threads']} | {_sig(r['tessera_s'])} s | {peer} | {ratio} "
-                       f"| {_mega(r['rays'])} | {_mega(r['rays_per_s'])} |")
+                       f"| {_mega(r['rays'])} | {peer_rays} | {per_ray} | "
+                       f"{_mega(r['rays_per_s'])} |")
         out.append("")
         sky = [r["sky_agreement"] for r in pov if r.get("sky_agreement") is not None]
         if sky:
@@ -329,23 +468,44 @@ def docs_block(rows, notes, stamp):
         out.append("")
     emb = [r for r in rows if r["comparison"] == "embree"]
     if emb:
+        bold = lambda v, limit: f"**{v:.2f}**" if v <= limit else f"{v:.2f}"
         out += ["**Against Embree 3** (the same rays over the terrain; ratio = Tessera time / "
-                "Embree time):", "",
-                "| triangles | threads | Tessera | Embree 1-ray | ratio | Embree 16-ray | ratio "
-                "| build (Tessera / Embree HQ) | bytes/triangle (Tessera / Embree) |",
+                "Embree time; bold: at most 1.0, target 1):", "",
+                "| triangles | threads | Tessera primary / shadow | Embree 16-ray primary / shadow "
+                "| ratio primary | ratio shadow | ratio both | Embree 1-ray both | ratio |",
                 "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for r in emb:
+            n = int(r["scene"].split()[1])
+            out.append(f"| {_triangles(n)} | {r['threads']} | {r['tessera_primary_s']:.3f} / "
+                       f"{r['tessera_shadow_s']:.3f} s | {r['peer16_primary_s']:.3f} / "
+                       f"{r['peer16_shadow_s']:.3f} s | "
+                       f"{bold(r['ratio16_primary'], TARGETS['packets'])} | "
+                       f"{bold(r['ratio16_shadow'], TARGETS['packets'])} | "
+                       f"{bold(r['ratio16'], TARGETS['packets'])} | {r['peer_s']:.3f} s | "
+                       f"{r['ratio']:.2f} |")
+        out += ["", "**Build and memory** (build: the whole World against Embree's default "
+                "quality, `RTC_BUILD_QUALITY_MEDIUM`, each on the row's threads, bold at most "
+                "1.0, target 2; against Embree HQ on all threads beside it. Bytes per triangle: "
+                f"the BVH and the triangle data, bold at most {TARGETS['bytes_per_triangle']:.0f}"
+                ", target 3; the rest of the World apart):", "",
+                "| triangles | threads | Tessera build | Embree default | ratio | ratio vs Embree "
+                "HQ, all threads | BVH + triangles B/tri | rest of the World B/tri | Embree HQ "
+                "B/tri |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         seen = set()
         for r in emb:
             n = int(r["scene"].split()[1])
-            first = n not in seen  # the build is the same for every thread count
+            first = n not in seen  # the bytes and the all-threads build: one per size
             seen.add(n)
-            bold = lambda v: f"**{v:.2f}**" if v < 1 else f"{v:.2f}"
-            build = f"{_sig(r['build_s'])} s ({r['build_ratio']:.2f}x)" if first else ""
-            size = (f"{r['bytes_per_triangle']:.0f} / {r['peer_bytes_per_triangle']:.0f}"
-                    if first else "")
-            out.append(f"| {_triangles(n)} | {r['threads']} | {r['tessera_s']:.3f} s | "
-                       f"{r['peer_s']:.3f} s | {bold(r['ratio'])} | {r['peer16_s']:.3f} s | "
-                       f"{bold(r['ratio16'])} | {build} | {size} |")
+            hq = f"{_sig(r['build_s'])} s ({r['build_ratio']:.2f}x)" if first else ""
+            bvh = (f"**{r['bytes_per_triangle']:.1f}**"
+                   if r["bytes_per_triangle"] <= TARGETS["bytes_per_triangle"]
+                   else f"{r['bytes_per_triangle']:.1f}") if first else ""
+            rest = f"{r['world_bytes_per_triangle'] - r['bytes_per_triangle']:.1f}" if first else ""
+            peer = f"{r['peer_bytes_per_triangle']:.1f}" if first else ""
+            out.append(f"| {_triangles(n)} | {r['threads']} | {_sig(r['build_threads_s'])} s | "
+                       f"{_sig(r['peer_default_build_threads_s'])} s | "
+                       f"{bold(r['build_default_ratio'], TARGETS['build'])} | {hq} | {bvh} | "
+                       f"{rest} | {peer} |")
         out.append("")
         w, h = (int(v) for v in emb[0]["size"].split("x"))
         shadow = max(r["rays"] - w * h for r in emb)
@@ -370,11 +530,33 @@ def docs_block(rows, notes, stamp):
         out.append("")
     png = [r for r in rows if r["comparison"] == "png"]
     if png:
-        out += [f"**PNG encoding** of whitted at {png[0]['size']}, against its trace:", "",
-                "| threads | encoding | trace | share |", "| --- | --- | --- | --- |"]
+        out += [f"**PNG encoding** of whitted at {png[0]['size']}, against its trace (`tessera "
+                f"render --stats`: `encode_ms` and `ms`, one encoding in a fresh process; beside "
+                f"it `render_bench`'s, warm, in one process; target 5, at most "
+                f"{100 * TARGETS['png_share']:.0f}%):", "",
+                "| threads | encoding | trace | share | warm encoding | warm trace | warm share "
+                "| file |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
         out += [f"| {r['threads']} | {_sig(1000 * r['tessera_s'])} ms | {_sig(r['trace_s'])} s | "
-                f"{100 * r['share']:.1f}% |" for r in png]
-        out.append("")
+                f"{100 * r['share']:.1f}% | {_sig(1000 * r['warm_encode_s'])} ms | "
+                f"{_sig(r['warm_trace_s'])} s | {100 * r['warm_share']:.1f}% | "
+                f"{r['png_bytes']:,} bytes |" for r in png]
+        out += ["", "The files of every thread count: " +
+                ("the same bytes." if all(r["identical"] for r in png) else "**not** the same "
+                 "bytes."), ""]
+    mem = [r for r in rows if r["comparison"] == "memory"]
+    for r in mem:
+        out += [f"**The {_triangles(r['triangles']).replace(' ', '')}-triangle terrain's render** "
+                f"(`render_bench`, {r['size']}, {r['threads']} threads: the scene as given, its "
+                f"World and the image in one process): peak RSS {r['peak_rss_mb']:.0f} MB; "
+                f"build {_sig(r['build_s'])} s, trace {_sig(r['tessera_s'])} s.", ""]
+    http = [r for r in rows if r["comparison"] == "http"]
+    for r in http:
+        out += [f"**HTTP** (`http_bench --overhead-only`, {r['size']} renders through POST "
+                f"/v1/render on a server in the process): beyond the server's own X-Render-Ms + "
+                f"X-Encode-Ms, p50 {_sig(r['beyond_p50_ms'])} ms (target 6: at most "
+                f"{TARGETS['http_ms']} ms), p90 {_sig(r['beyond_p90_ms'])} ms; the request "
+                f"{_sig(r['http_ms'])} ms median against {_sig(r['library_ms'])} ms through the "
+                "library.", ""]
     spd = [r for r in rows if r["comparison"] == "spd"]
     if spd:
         out += ["**The SPD scenes** under `--spd`:", "",
@@ -455,7 +637,8 @@ def main():
             if have_pov:
                 p = pov_runs[t]
                 row.update(peer="POV-Ray 3.7", peer_s=p["trace_s"], peer_wall_s=p["wall_s"],
-                           peer_rays=p["rays"], ratio=row["tessera_s"] / p["trace_s"])
+                           peer_rays=p["rays"], ratio=row["tessera_s"] / p["trace_s"],
+                           per_ray_ratio=per_ray_ratio(row, p))
                 if t == threads[0]:  # the images do not depend on the threads
                     sky = tuple(round(255 * (1.055 * c ** (1 / 2.4) - 0.055))
                                 for c in view["render"]["background"])
@@ -483,7 +666,8 @@ def main():
         if mesh_dir:
             p = pov_runs[t]
             row.update(peer="POV-Ray 3.7", peer_s=p["trace_s"], peer_wall_s=p["wall_s"],
-                       peer_rays=p["rays"], ratio=row["tessera_s"] / p["trace_s"])
+                       peer_rays=p["rays"], ratio=row["tessera_s"] / p["trace_s"],
+                       per_ray_ratio=per_ray_ratio(row, p))
         rows.append(row)
     if mesh_dir:
         shutil.rmtree(mesh_dir)
@@ -514,7 +698,26 @@ def main():
                                  "peer_bytes_per_triangle": float(r["embree_bytes_per_tri"]),
                                  "peak_rss_mb": float(r["peak_rss_mb"]),
                                  "hit_mismatch": int(r["hit_mismatch"]),
-                                 "occlusion_mismatch": int(r["occlusion_mismatch"])})
+                                 "occlusion_mismatch": int(r["occlusion_mismatch"]),
+                                 "tessera_primary_s": float(r["tessera_primary_s"]),
+                                 "tessera_shadow_s": float(r["tessera_shadow_s"]),
+                                 "peer1_primary_s": float(r["embree1_primary_s"]),
+                                 "peer1_shadow_s": float(r["embree1_shadow_s"]),
+                                 "peer16_primary_s": float(r["embree16_primary_s"]),
+                                 "peer16_shadow_s": float(r["embree16_shadow_s"]),
+                                 "ratio16_primary": float(r["tessera_primary_s"])
+                                 / float(r["embree16_primary_s"]),
+                                 "ratio16_shadow": float(r["tessera_shadow_s"])
+                                 / float(r["embree16_shadow_s"]),
+                                 "peer_default_build_s": float(r["embree_default_build_s"]),
+                                 # On this row's thread count, each side.
+                                 "build_threads_s": float(r["tessera_build_threads_s"]),
+                                 "peer_default_build_threads_s":
+                                     float(r["embree_default_build_threads_s"]),
+                                 "build_default_ratio": float(r["tessera_build_threads_s"])
+                                 / float(r["embree_default_build_threads_s"]),
+                                 "world_bytes_per_triangle":
+                                     float(r["tessera_world_bytes_per_tri"])})
             os.unlink(out)
     else:
         notes.append("embree_bench was not built (libembree-dev missing): Embree rows skipped")
@@ -538,12 +741,37 @@ def main():
                          "counts": counts, "published": pub,
                          "count_error": max(abs(c - q) / q for c, q in zip(counts, pub) if q)})
 
-    # 5. PNG encoding against the Whitted trace time (render_bench measures both).
-    whitted = render_bench([os.path.join(ROOT, "scenes", "whitted.json")], size, threads, repeat)
-    for r in whitted:
-        rows.append({"comparison": "png", "scene": "whitted", "size": size,
-                     "threads": int(r["threads"]), "tessera_s": float(r["png_ms"]) / 1000,
-                     "trace_s": float(r["trace_ms"]) / 1000, "share": float(r["png_share"])})
+    # 5. PNG encoding against the Whitted trace time, as the CLI's --stats gives both, and
+    # the files of every thread count compared byte for byte.
+    # The CLI encodes once in a fresh process (its memory touched for the first time);
+    # render_bench's encodings, after a warm-up in one process, are beside them.
+    whitted_json = os.path.join(ROOT, "scenes", "whitted.json")
+    best, identical = cli_png(whitted_json, size, threads, repeat)
+    warm = {int(r["threads"]): r for r in render_bench([whitted_json], size, threads, repeat)}
+    for t in threads:
+        b = best[t]
+        rows.append({"comparison": "png", "scene": "whitted", "size": size, "threads": t,
+                     "tessera_s": b["encode_ms"] / 1000, "trace_s": b["ms"] / 1000,
+                     "share": b["encode_ms"] / b["ms"], "png_bytes": b["png_bytes"],
+                     "identical": identical,
+                     "warm_encode_s": float(warm[t]["png_ms"]) / 1000,
+                     "warm_trace_s": float(warm[t]["trace_ms"]) / 1000,
+                     "warm_share": float(warm[t]["png_share"])})
+
+    # 6. The 4M-triangle terrain's render (render_bench: scene, World and image in one
+    # process) on the most threads: its peak resident memory.
+    big = 2000 if args.quick else 4000000
+    for r in render_bench([f"terrain:{big}"], size, [max(threads)], 1):
+        rows.append({"comparison": "memory", "scene": f"terrain {int(r['triangles'])} triangles",
+                     "size": size, "threads": int(r["threads"]), "triangles": int(r["triangles"]),
+                     "tessera_s": float(r["trace_ms"]) / 1000, "rays": int(r["rays"]),
+                     "build_s": float(r["build_ms"]) / 1000,
+                     "peak_rss_mb": float(r["peak_rss_mb"])})
+
+    # 7. A 32x32 render over HTTP beyond the server's own render and encode times.
+    h = http_overhead(20 if args.quick else 300)
+    rows.append({"comparison": "http", "scene": "POST /v1/render", "size": h["size"],
+                 "threads": 0, "tessera_s": h["beyond_p50_ms"] / 1000, **h})
 
     # Growth with the number of triangles: time per ray (should at most double from 1k to 1M)
     # and build time against n log n.
@@ -576,15 +804,35 @@ def main():
             note = f"wall: tessera {r.get('tessera_wall_s', 0):.2f} s, pov {r['peer_wall_s']:.2f} s"
             if r.get("sky_agreement") is not None:
                 note += f"; sky pixels agree {100 * r['sky_agreement']:.2f}%"
+            if r.get("per_ray_ratio") is not None:
+                note += (f"; per ray {r['per_ray_ratio']:.2f} (pov {r['peer_rays']} rays)")
         if r["comparison"] == "embree":
-            note = (f"vs 16-ray packets {r['ratio16']:.2f}; build ratio {r['build_ratio']:.2f}; "
-                    f"embree {r['peer_bytes_per_triangle']:.0f} B/tri; mismatches "
+            note = (f"vs 16-ray packets: primary {r['ratio16_primary']:.2f} "
+                    f"({r['tessera_primary_s']:.4f} / {r['peer16_primary_s']:.4f} s), shadow "
+                    f"{r['ratio16_shadow']:.2f} ({r['tessera_shadow_s']:.4f} / "
+                    f"{r['peer16_shadow_s']:.4f} s), both {r['ratio16']:.2f}; build on "
+                    f"{r['threads']} threads {r['build_threads_s']:.4f} s vs embree default "
+                    f"{r['peer_default_build_threads_s']:.4f} s: {r['build_default_ratio']:.2f} "
+                    f"(all threads: vs HQ {r['build_ratio']:.2f}, vs default "
+                    f"{r['build_s'] / r['peer_default_build_s']:.2f}); world "
+                    f"{r['world_bytes_per_triangle']:.0f} B/tri, embree "
+                    f"{r['peer_bytes_per_triangle']:.0f} B/tri; mismatches "
                     f"{r['hit_mismatch']} hits, {r['occlusion_mismatch']} shadows")
         if r["comparison"] == "spd":
             note = (f"counts {r['counts']} vs published {r['published']}: "
                     f"within {100 * r['count_error']:.1f}%")
         if r["comparison"] == "png":
-            note = f"of trace time {r['trace_s']:.3f} s: {100 * r['share']:.1f}%"
+            note = (f"of trace time {r['trace_s']:.3f} s: {100 * r['share']:.1f}% (warm, "
+                    f"render_bench: {1000 * r['warm_encode_s']:.1f} ms of "
+                    f"{r['warm_trace_s']:.3f} s, {100 * r['warm_share']:.1f}%); "
+                    f"{r['png_bytes']} bytes, "
+                    f"{'the same' if r['identical'] else 'NOT the same'} on every thread count")
+        if r["comparison"] == "memory":
+            note = "peak RSS of render_bench: the scene, its World and the image"
+        if r["comparison"] == "http":
+            note = (f"beyond X-Render-Ms + X-Encode-Ms: p50 {r['beyond_p50_ms']:.3f} ms, p90 "
+                    f"{r['beyond_p90_ms']:.3f} ms; HTTP median {r['http_ms']:.3f} ms, library "
+                    f"{r['library_ms']:.3f} ms")
         if r["comparison"] == "growth":
             note = r["note"]
         lines.append(
@@ -594,14 +842,20 @@ def main():
             f"{r.get('rays_per_s', 0) / 1e6:>8.2f} {r.get('build_s', float('nan')):>8.3f} "
             f"{r.get('bytes_per_triangle', float('nan')):>6.1f} "
             f"{r.get('peak_rss_mb', float('nan')):>7.0f}  {note}")
+    lines.append("issue 22's targets (worst of this run; limit; met):")
+    for t in targets(rows):
+        met = "-" if t["met"] is None else "met" if t["met"] else "NOT met"
+        limit = "" if t["limit"] is None else _target_value(t["limit"], t["unit"])
+        lines.append(f"  target {t['target']}  {t['what']:<58} "
+                     f"{_target_value(t['worst'], t['unit']):>9}  {limit:>8}  {met}")
     lines += [f"note: {n}" for n in notes]
     table = "\n".join(lines)
     print(table)
     with open(os.path.join(args.out, "table.txt"), "w") as f:
         f.write(table + "\n")
     with open(os.path.join(args.out, "results.json"), "w") as f:
-        json.dump({"date": time.strftime("%Y-%m-%d"), "rows": rows, "notes": notes}, f, indent=1,
-                  default=str)
+        json.dump({"date": time.strftime("%Y-%m-%d"), "rows": rows, "targets": targets(rows),
+                   "notes": notes}, f, indent=1, default=str)
     keys = sorted({k for r in rows for k in r})
     with open(os.path.join(args.out, "results.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)

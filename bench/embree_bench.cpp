@@ -14,9 +14,13 @@
 // rtcOccluded1 (single rays, the target's peer), and rtcIntersect16 / rtcOccluded16 on packets
 // of 16. Build time is each library's own (Tessera: World from the Scene; Embree: rtcCommitScene
 // with RTC_BUILD_QUALITY_HIGH, and the default quality for reference), each the best of
-// --repeat builds taken in turn. Memory: Tessera's BVH
+// --repeat builds taken in turn; and for each --threads count, Tessera's World built on that
+// many threads against Embree's default quality (RTC_BUILD_QUALITY_MEDIUM, what users get) on
+// a device of that many threads. Memory: Tessera's BVH
 // nodes, references and triangles as stored for tracing; Embree's bytes from its memory
-// monitor callback. This program is the only one that links Embree.
+// monitor callback; the whole World (WorldInfo::bytes) beside them. The peak RSS is this
+// process's: both libraries' structures and the rays. This program is the only one that links
+// Embree.
 #include <embree3/rtcore.h>
 #include <sys/resource.h>
 
@@ -187,9 +191,11 @@ struct EmbreeScene {
     double build_s = 0;
 };
 
-EmbreeScene embree_scene(const tessera::Mesh& mesh, RTCBuildQuality quality) {
+// threads > 0: Embree's device (its build) on that many threads; 0: all the hardware's.
+EmbreeScene embree_scene(const tessera::Mesh& mesh, RTCBuildQuality quality, int threads = 0) {
     EmbreeScene e;
-    e.device = rtcNewDevice(nullptr);
+    const std::string config = threads > 0 ? "threads=" + std::to_string(threads) : "";
+    e.device = rtcNewDevice(config.c_str());
     rtcSetDeviceMemoryMonitorFunction(e.device, memory_monitor, nullptr);
     e.scene = rtcNewScene(e.device);
     rtcSetSceneBuildQuality(e.scene, quality);
@@ -283,6 +289,9 @@ int main(int argc, char** argv) {
     EmbreeScene& embree = *embree_built;
     // Nodes, leaf items and triangle blocks: what the traversal reads (as Embree's count).
     const double tessera_bytes = static_cast<double>(world.info().bvh_bytes);
+    // The whole World as held (WorldInfo::bytes): the BVH and triangles above, and the rest
+    // (shading normals, UVs, materials, per-triangle data, boxes kept for culling).
+    const double world_bytes = static_cast<double>(world.info().bytes);
     double embree_default_build_s;
     {
         EmbreeScene medium = embree_scene(mesh, RTC_BUILD_QUALITY_MEDIUM);
@@ -368,16 +377,21 @@ int main(int argc, char** argv) {
         100.0 * occ_mismatch / std::max<std::size_t>(1, ns), only_tessera);
     std::printf(
         "build: tessera %.3f s, embree high %.3f s (ratio %.2f), embree default %.3f s; "
-        "memory: tessera %.1f B/tri, embree high %.1f B/tri; peak RSS %.0f MB\n",
+        "memory: tessera %.1f B/tri (the whole World %.1f), embree high %.1f B/tri; peak RSS "
+        "%.0f MB (this process: both libraries' structures and the rays)\n",
         tessera_build_s, embree_build_s, tessera_build_s / embree_build_s, embree_default_build_s,
-        tessera_bytes / tris, embree_bytes / tris, peak_rss_mb());
+        tessera_bytes / tris, world_bytes / tris, embree_bytes / tris, peak_rss_mb());
 
     std::FILE* csv = o.csv.empty() ? nullptr : std::fopen(o.csv.c_str(), "w");
     if (csv) {
         std::fprintf(csv,
                      "triangles,threads,rays,tessera_s,embree1_s,embree16_s,ratio1,ratio16,"
                      "tessera_build_s,embree_build_s,build_ratio,tessera_bytes_per_tri,"
-                     "embree_bytes_per_tri,peak_rss_mb,hit_mismatch,occlusion_mismatch\n");
+                     "embree_bytes_per_tri,peak_rss_mb,hit_mismatch,occlusion_mismatch,"
+                     "tessera_primary_s,tessera_shadow_s,embree1_primary_s,embree1_shadow_s,"
+                     "embree16_primary_s,embree16_shadow_s,embree_default_build_s,"
+                     "tessera_build_threads_s,embree_default_build_threads_s,"
+                     "tessera_world_bytes_per_tri\n");
     }
     // The six workloads, each a function of a range of rays.
     // Primary rays as the renderer traces them: 4x4 pixel blocks as packets.
@@ -465,6 +479,20 @@ int main(int argc, char** argv) {
     std::printf("%7s | %10s %10s | %10s %10s | %10s %10s | %7s %7s\n", "threads", "primary",
                 "shadow", "primary", "shadow", "primary", "shadow", "vs 1", "vs 16");
     for (int threads : o.threads) {
+        // The builds on this many threads (Tessera's World, Embree's default quality), each the
+        // best of `repeat` taken in turn: the build ratio of every thread count.
+        double build_t = std::numeric_limits<double>::infinity(), embree_default_t = build_t;
+        for (int r = 0; r < o.repeat; ++r) {
+            const auto t0 = Clock::now();
+            { const tessera::World w(scene, threads); }
+            build_t = std::min(build_t, std::chrono::duration<double>(Clock::now() - t0).count());
+            EmbreeScene medium = embree_scene(mesh, RTC_BUILD_QUALITY_MEDIUM, threads);
+            embree_default_t = std::min(embree_default_t, medium.build_s);
+            rtcReleaseScene(medium.scene);
+            rtcReleaseDevice(medium.device);
+        }
+        std::printf("build on %d threads: tessera %.4f s, embree default %.4f s (ratio %.2f)\n",
+                    threads, build_t, embree_default_t, build_t / embree_default_t);
         auto measure = [&](auto& body, std::size_t count) {
             return best_of(o.repeat, [&] { return timed(count, threads, body); });
         };
@@ -478,11 +506,14 @@ int main(int argc, char** argv) {
         const double total_rays = static_cast<double>(np + ns);
         if (csv) {
             std::fprintf(
-                csv, "%ld,%d,%.0f,%.5f,%.5f,%.5f,%.3f,%.3f,%.4f,%.4f,%.3f,%.1f,%.1f,%.0f,%zu,%zu\n",
+                csv,
+                "%ld,%d,%.0f,%.5f,%.5f,%.5f,%.3f,%.3f,%.4f,%.4f,%.3f,%.1f,%.1f,%.0f,%zu,%zu,"
+                "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.1f\n",
                 tris, threads, total_rays, tessera_s, embree1_s, embree16_s, tessera_s / embree1_s,
                 tessera_s / embree16_s, tessera_build_s, embree_build_s,
                 tessera_build_s / embree_build_s, tessera_bytes / tris, embree_bytes / tris,
-                peak_rss_mb(), hit_mismatch, occ_mismatch);
+                peak_rss_mb(), hit_mismatch, occ_mismatch, tp, ts, e1p, e1s, e16p, e16s,
+                embree_default_build_s, build_t, embree_default_t, world_bytes / tris);
         }
     }
     if (csv) std::fclose(csv);

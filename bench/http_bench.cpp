@@ -1,7 +1,8 @@
 // http_bench: what HTTP costs on top of the renderer. Three measures (docs/http-api.md):
 //   overhead    a small render (32x32) through POST /v1/render, against the same render
 //               through the library in the same process (parse, build, trace, encode): the
-//               median added latency;
+//               median added latency, and the time beyond the server's own X-Render-Ms +
+//               X-Encode-Ms (--overhead-only stops after this one, for bench/compare.py);
 //   load        64x64 renders requested by N keep-alive clients for S seconds: requests per
 //               second and latency percentiles;
 //   big         a 1920x1080 render through HTTP, against the `tessera` CLI rendering the same
@@ -65,6 +66,7 @@ struct Args {
     int clients = 2;
     int big_width = 1920, big_height = 1080;
     int big_repeat = 3;
+    bool overhead_only = false;  // --overhead-only: the first measure alone (bench/compare.py)
 };
 
 bool parse_size(const std::string& text, int& w, int& h) {
@@ -103,12 +105,15 @@ Args parse_args(int argc, char** argv) {
             }
         } else if (flag == "--big-repeat") {
             a.big_repeat = std::stoi(value());
+        } else if (flag == "--overhead-only") {
+            a.overhead_only = true;
         } else {
             std::fprintf(
                 stderr,
                 "usage: http_bench [--scene FILE] [--threads N] [--repeat N]\n"
                 "                  [--load-seconds S] [--clients N] [--big WxH]\n"
-                "                  [--big-repeat N] [--cli PATH] [--url http://HOST:PORT]\n");
+                "                  [--big-repeat N] [--cli PATH] [--url http://HOST:PORT]\n"
+                "                  [--overhead-only]\n");
             std::exit(flag == "--help" ? 0 : 2);
         }
     }
@@ -158,7 +163,8 @@ httplib::Client make_client(const std::string& host, int port) {
 }
 
 // One POST /v1/render; exits on anything but 200 (a benchmark of errors measures nothing).
-void post_render(httplib::Client& c, const std::string& scene) {
+// Returns the server's own render and encode time (X-Render-Ms + X-Encode-Ms), in ms.
+double post_render(httplib::Client& c, const std::string& scene) {
     auto res = c.Post("/v1/render", scene, "application/json");
     if (!res || res->status != 200) {
         std::fprintf(stderr, "http_bench: POST /v1/render: %s\n",
@@ -166,6 +172,8 @@ void post_render(httplib::Client& c, const std::string& scene) {
                          : httplib::to_string(res.error()).c_str());
         std::exit(1);
     }
+    return std::stod(res->get_header_value("X-Render-Ms")) +
+           std::stod(res->get_header_value("X-Encode-Ms"));
 }
 
 void overhead(const Args& a, const std::string& host, int port, const std::string& scene) {
@@ -175,22 +183,24 @@ void overhead(const Args& a, const std::string& host, int port, const std::strin
         render_in_process(small, a.threads);
         post_render(client, small);
     }
-    std::vector<double> library, http;
+    std::vector<double> library, http, beyond;
     // Interleaved, so that drift of the machine falls on both alike.
     for (int i = 0; i < a.repeat; ++i) {
         auto start = Clock::now();
         render_in_process(small, a.threads);
         library.push_back(ms_since(start));
         start = Clock::now();
-        post_render(client, small);
+        const double own = post_render(client, small);
         http.push_back(ms_since(start));
+        beyond.push_back(http.back() - own);
     }
     const double lib_median = median(library), http_median = median(http);
     std::printf(
         "overhead  32x32, %d renders each way: library median %.3f ms, HTTP median "
-        "%.3f ms, added %.3f ms (p90 library %.3f, HTTP %.3f)\n",
+        "%.3f ms, added %.3f ms (p90 library %.3f, HTTP %.3f); HTTP beyond its X-Render-Ms + "
+        "X-Encode-Ms: p50 %.3f ms, p90 %.3f ms\n",
         a.repeat, lib_median, http_median, http_median - lib_median, percentile(library, 90),
-        percentile(http, 90));
+        percentile(http, 90), median(beyond), percentile(beyond, 90));
 }
 
 void load(const Args& a, const std::string& host, int port, const std::string& scene) {
@@ -306,6 +316,7 @@ int main(int argc, char** argv) {
                 a.scene.c_str(), std::thread::hardware_concurrency(), a.threads,
                 a.url.empty() ? "in this process" : a.url.c_str());
     overhead(a, host, port, scene);
+    if (a.overhead_only) return 0;
     load(a, host, port, scene);
     big(a, host, port, scene);
     return 0;
