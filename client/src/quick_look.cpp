@@ -71,7 +71,11 @@ bool is_model_path(std::string_view path) {
 }
 
 std::string model_only_scene_json(std::string_view file) {
-    return ordered_json{{"objects", {{{"type", "mesh"}, {"file", std::string(file)}}}}}.dump();
+    // A plane first, as in the framed scene, so that the mesh is /objects/1 in both and an
+    // error or warning names the same place as in the scene `tessera scene` writes.
+    return ordered_json{
+        {"objects", {{{"type", "plane"}}, {{"type", "mesh"}, {"file", std::string(file)}}}}}
+        .dump();
 }
 
 std::optional<Bounds> mesh_bounds(const Scene& scene) {

@@ -592,6 +592,22 @@ EOF
     sed 's|"models/spider.obj"|"models/gone.obj"|' "$T/spider/scene.json" >"$T/spider/gone.json"
     run 2 render "$T/spider/gone.json" -o "$T/x.png"
     stderr_has "models/gone.obj"
+
+    check "the quick look at every OBJ of assimp's OBJ/ and invalid/ folders, as a user would open them"
+    # Each renders (exit 0) or is refused (exit 2) naming its line, or saying it has no
+    # triangles to frame (point clouds, lines, the empty file); nothing crashes.
+    for obj in "$SPIDER"/*.obj "$SPIDER"/../invalid/*.obj; do
+        status=0
+        (cd "$(dirname "$obj")" && "$TESSERA" render "$(basename "$obj")" -o "$T/look.png" \
+            --region 380,280,40,40 --quiet >"$T/stdout" 2>"$T/stderr") || status=$?
+        case "$status" in
+            0) [[ -s "$T/look.png" ]] || fail "$obj: exit 0 without an image" ;;
+            2) grep -Eq "line [0-9]+|no triangles to look at" "$T/stderr" ||
+                fail "$obj: refused without naming its line" ;;
+            *) fail "$obj: exit $status" ;;
+        esac
+        rm -f "$T/look.png"
+    done
 else
     echo "skip: $SPIDER/spider.obj is not installed (Debian package assimp-testmodels)"
 fi

@@ -182,7 +182,9 @@ Expected<MtlLibrary, MtlError> read_mtl(std::string_view text) {
                 block.emplace();
                 block->line = line;
                 block->out.name = std::string(trim(rest));
-                if (block->out.name.empty()) fail(line, "newmtl: expected a name");
+                // Blender writes an unnamed material as a bare `newmtl` (and selects it by a
+                // bare `usemtl`, which names no material): read, counted, never selected.
+                if (block->out.name.empty()) ++lib.ignored["newmtl without a name"];
                 continue;
             }
             if (!block) {

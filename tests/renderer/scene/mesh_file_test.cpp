@@ -238,11 +238,22 @@ TEST(MtlReader, CountsWhatItDoesNotUse) {
     EXPECT_EQ(lib->ignored.at("frobnicate"), 1);
 }
 
+// Blender's unnamed material (assimp's empty_mat.mtl): read and counted, not an error; no
+// usemtl can select it (a bare usemtl names no material).
+TEST(MtlReader, AnUnnamedMaterialIsCountedNotRefused) {
+    auto lib = detail::read_mtl("newmtl \nKd 0.8 0.8 0.8\nnewmtl b\nKd 1 0 0\n");
+    ASSERT_TRUE(lib) << lib.error().message;
+    EXPECT_EQ(lib->ignored.at("newmtl without a name"), 1);
+    ASSERT_EQ(lib->materials.size(), 2u);
+    EXPECT_EQ(lib->materials[1].name, "b");
+    EXPECT_FALSE(detail::read_mtl("newmtl \nKd 1 x 1\n"));  // its statements still checked
+}
+
 TEST(MtlReader, ErrorsNameTheLine) {
     const std::pair<const char*, int> cases[] = {
         {"newmtl a\nKd 1 x 1\n", 2}, {"newmtl a\nKd -1 0 0\n", 2}, {"newmtl a\n\nd 1.5\n", 3},
-        {"newmtl a\nNs\n", 2},       {"newmtl a\nillum 2.5\n", 2}, {"newmtl\n", 1},
-        {"newmtl a\nmap_Kd\n", 2},   {"newmtl a\nKd 1 1\n", 2},
+        {"newmtl a\nNs\n", 2},       {"newmtl a\nillum 2.5\n", 2}, {"newmtl a\nmap_Kd\n", 2},
+        {"newmtl a\nKd 1 1\n", 2},
     };
     for (const auto& [text, line] : cases) {
         auto lib = detail::read_mtl(text);

@@ -20,7 +20,8 @@ struct Bounds {
 // any case.
 bool is_model_path(std::string_view path);
 
-// The scene of the model alone, to read it and find its bounds: one mesh naming `file`.
+// The scene of the model alone, to read it and find its bounds: a plane, then one mesh naming
+// `file` (at /objects/1, as in the framed scene).
 std::string model_only_scene_json(std::string_view file);
 
 // The box of every mesh's triangle corners (as the scene gives them, before any transform:
