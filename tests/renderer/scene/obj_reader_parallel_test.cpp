@@ -90,6 +90,11 @@ const std::string kBody =
 #if defined(__SANITIZE_THREAD__)
 constexpr std::size_t kPadStep = 13;
 constexpr int kThreadCounts[] = {2, 8};
+#elif defined(__SANITIZE_ADDRESS__)
+// Under AddressSanitizer, every third cut and four thread counts: it looks for bad reads and
+// writes at the cuts, and Release walks every cut and count.
+constexpr std::size_t kPadStep = 3;
+constexpr int kThreadCounts[] = {1, 2, 3, 8};
 #else
 constexpr std::size_t kPadStep = 1;
 constexpr int kThreadCounts[] = {1, 2, 3, 4, 5, 6, 7, 8};
