@@ -5,6 +5,7 @@
 add_library(tessera_renderer STATIC
     src/core/huge_pages.cpp
     src/core/polygon.cpp
+    src/core/rgb8_decoder.cpp
     src/core/version.cpp
     src/scene/error.cpp
     src/scene/json_reader.cpp

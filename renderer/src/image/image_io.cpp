@@ -9,23 +9,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/rgb8_decoder.h"
 #include "image/bands.h"
 #include "image/png_encoder.h"
-
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#pragma GCC diagnostic ignored "-Wshadow"
-#endif
-// The PNG reader, for tiles rendered apart and stitched (PNG only, file-local functions).
-#define STBI_ONLY_PNG
-#define STB_IMAGE_STATIC
-#define STB_IMAGE_IMPLEMENTATION
-#include <stb/stb_image.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 namespace tessera {
 
@@ -104,25 +90,19 @@ constexpr long long kMaxPfmPixels = 1LL << 28;
 }  // namespace
 
 Expected<Rgb8Image, std::string> decode_png(std::string_view bytes) {
-    if (bytes.size() > static_cast<std::size_t>(INT_MAX))
-        return Unexpected{std::string("PNG: too large")};
-    int width = 0, height = 0, channels = 0;
-    const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
-    if (!stbi_info_from_memory(data, static_cast<int>(bytes.size()), &width, &height, &channels)) {
-        return Unexpected{std::string("PNG: ") + stbi_failure_reason()};
+    auto pixels = detail::decode_rgb8(bytes, detail::Rgb8Formats::png, std::int64_t{1} << 28);
+    if (!pixels) {
+        switch (pixels.error().kind) {
+            case detail::Rgb8Error::Kind::too_many_bytes:
+                return Unexpected{std::string("PNG: too large")};
+            case detail::Rgb8Error::Kind::too_many_pixels:
+                return Unexpected{std::string("PNG: image too large")};
+            case detail::Rgb8Error::Kind::not_an_image:
+            case detail::Rgb8Error::Kind::undecodable:
+                return Unexpected{"PNG: " + pixels.error().detail};
+        }
     }
-    // Refuse absurd sizes before stb allocates them.
-    if (static_cast<std::int64_t>(width) * height > (std::int64_t{1} << 28)) {
-        return Unexpected{std::string("PNG: image too large")};
-    }
-    stbi_uc* pixels =
-        stbi_load_from_memory(data, static_cast<int>(bytes.size()), &width, &height, &channels, 3);
-    if (pixels == nullptr) return Unexpected{std::string("PNG: ") + stbi_failure_reason()};
-    Rgb8Image image{
-        width, height,
-        std::vector<std::uint8_t>(pixels, pixels + static_cast<std::size_t>(width) * height * 3)};
-    stbi_image_free(pixels);
-    return image;
+    return Rgb8Image{pixels->width, pixels->height, std::move(pixels->rgb)};
 }
 
 std::vector<std::uint8_t> encode_pfm(const Image& image) {
