@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "http_api.h"
+#include "malloc_policy.h"
 #include "tessera/image_io.h"
 #include "tessera/render.h"
 #include "tessera/scene_json.h"
@@ -290,6 +291,7 @@ int main(int argc, char** argv) {
     int port = 0;
     std::unique_ptr<tessera::server::HttpApi> server;
     if (a.url.empty()) {
+        tessera::server::set_malloc_policy();  // as the server's main() does
         tessera::server::ServerOptions o;
         o.port = 0;
         o.threads = a.threads;

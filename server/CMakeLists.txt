@@ -29,6 +29,7 @@ add_library(tessera_server STATIC
     http_api.cpp
     job_json.cpp
     jobs.cpp
+    malloc_policy.cpp
     metrics.cpp
     multipart_body.cpp
     options.cpp

@@ -1,7 +1,6 @@
 // tessera-server: the render service (docs/http-api.md, docs/cli.md). Parses the command line,
 // loads the example scenes and the tokens, starts the HTTP API, re-reads the tokens on SIGHUP,
 // and drains on SIGTERM or SIGINT.
-#include <malloc.h>
 #include <pthread.h>
 
 #include <csignal>
@@ -15,6 +14,7 @@
 #include "charts.h"
 #include "examples.h"
 #include "http_api.h"
+#include "malloc_policy.h"
 #include "options.h"
 #include "origin_check.h"
 #include "tokens.h"
@@ -58,10 +58,7 @@ void reload_tokens(tessera::server::HttpApi& api, const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    // glibc gives threads up to 8 malloc arenas a core, each keeping its own freed pages: with
-    // a hundred HTTP workers, resident memory crept up with every request that landed on a
-    // worker new to it. A few arenas bound that (bench/soak.py measures it).
-    mallopt(M_ARENA_MAX, 4);
+    tessera::server::set_malloc_policy();
     using namespace tessera::server;
     const std::vector<std::string_view> args(argv + 1, argv + argc);
     const auto parsed = parse_server_options(args, process_environment());

@@ -106,10 +106,12 @@ endif()
 # The server's tests (tests/server/CMakeLists.txt).
 add_subdirectory(server)
 
-if(NOT TESSERA_SANITIZER STREQUAL "thread")
+if(NOT TESSERA_SANITIZER)
     # The web page in a real browser (Debian's chromium driven by playwright-core from npm):
     # tests/e2e/run.sh starts the server built here on a free port; screenshots of each state go
-    # to e2e-screenshots/ in the build folder.
+    # to e2e-screenshots/ in the build folder. Release only: the browser is not instrumented,
+    # and the server's paths it drives are the hostile and server tests' under the sanitizers
+    # (it took 3 minutes of CI under them).
     add_test(NAME e2e_browser
              COMMAND ${CMAKE_COMMAND} -E env TESSERA_SERVER=$<TARGET_FILE:tessera-server>
                      TESSERA_E2E_OUT=${CMAKE_BINARY_DIR}/e2e-screenshots
@@ -138,11 +140,15 @@ gtest_discover_tests(client_tests DISCOVERY_TIMEOUT 60)
 
 # Three servers behind a real nginx (config generated from docker/nginx.conf) on loopback:
 # through nginx, with a server killed mid-render, the client's own retries, batch tiles.
-add_test(NAME distributed_nginx
-         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/distributed/nginx_e2e.py
-                 $<TARGET_FILE:tessera> $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
-set_tests_properties(distributed_nginx PROPERTIES TIMEOUT 600
-                     ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
+# In Release and under ThreadSanitizer (its failover is threads and sockets); under ASan the
+# client's failover is client_tests' against in-process servers.
+if(NOT TESSERA_SANITIZER STREQUAL "address")
+    add_test(NAME distributed_nginx
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/distributed/nginx_e2e.py
+                     $<TARGET_FILE:tessera> $<TARGET_FILE:tessera-server> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(distributed_nginx PROPERTIES TIMEOUT 600
+                         ENVIRONMENT TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN})
+endif()
 
 if(NOT TESSERA_SANITIZER STREQUAL "thread")
     # The container and cluster files parse, and agree with each other and with the server.
@@ -170,10 +176,16 @@ endif()
 # CLI, against the stored references with zero tolerance, in every build (the determinism
 # promise covers Release, PGO and the sanitizer builds). scripts/update-golden.sh regenerates
 # them; the last run's renders are kept in golden-actual/ in the build folder.
+# Under ThreadSanitizer, whose arithmetic is the ASan build's (-O1), only the scenes also
+# rendered on other thread counts and tile sizes: the races are what it is there for.
+set(golden_only)
+if(TESSERA_SANITIZER STREQUAL "thread")
+    set(golden_only --only whitted spd-balls)
+endif()
 add_test(NAME golden_images
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check
                  --tessera $<TARGET_FILE:tessera> --source ${PROJECT_SOURCE_DIR}
-                 --out ${CMAKE_BINARY_DIR}/golden-actual)
+                 --out ${CMAKE_BINARY_DIR}/golden-actual ${golden_only})
 math(EXPR golden_timeout "120 * ${TESSERA_TEST_SLOWDOWN}")
 set_tests_properties(golden_images PROPERTIES TIMEOUT ${golden_timeout})
 # ...and that check fails on references one pixel or one float hash off.

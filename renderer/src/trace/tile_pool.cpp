@@ -8,6 +8,14 @@ namespace tessera::detail {
 
 void run_tiles(std::size_t count, int threads,
                const std::function<bool(std::size_t tile, int worker)>& work) {
+    // One worker works on the calling thread: a pool of one would start and join a thread
+    // for every render, and a server of one thread renders each tile of a farm's render so.
+    if (threads <= 1) {
+        for (std::size_t tile = 0; tile < count; ++tile) {
+            if (!work(tile, 0)) return;
+        }
+        return;
+    }
     std::atomic<std::size_t> next{0};
     std::atomic<bool> stop{false};
     boost::asio::thread_pool pool(static_cast<std::size_t>(threads));
