@@ -9,11 +9,16 @@
 #include <thread>
 
 #include "core/portable_math.h"
+#include "tessera/huge_pages.h"
 
 namespace tessera {
 
 Image::Image(int width, int height) : width_(width), height_(height) {
     if (width < 0 || height < 0) throw std::invalid_argument("Image: negative size");
+    // Advised into huge pages before it is zeroed: 1920x1080 in floats is 25 MB, and faulted
+    // in 4 KiB pages its zeroing took 30 to 50 ms on one thread before any tile started.
+    rgb_.reserve(pixel_count() * 3);
+    advise_huge_pages(rgb_.data(), rgb_.capacity() * sizeof(float));
     rgb_.assign(pixel_count() * 3, 0.0f);
 }
 

@@ -6,12 +6,14 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <thread>
 
 #include "core/rgb8_decoder.h"
 #include "image/bands.h"
 #include "image/png_encoder.h"
+#include "tessera/huge_pages.h"
 
 namespace tessera {
 
@@ -223,7 +225,11 @@ std::vector<std::uint8_t> encode_png(const Image& image, Transfer transfer, int 
     }
     const std::size_t stride = static_cast<std::size_t>(image.width()) * 3;
     constexpr int kRowsPerBand = 64;
-    std::vector<std::uint8_t> rgb(stride * static_cast<std::size_t>(image.height()));
+    // Not zeroed, and in huge pages: every byte is written by the bands below, and a fresh
+    // 6 MB zeroed on one thread, page by page, took longer than converting it.
+    const std::size_t bytes = stride * static_cast<std::size_t>(image.height());
+    const std::unique_ptr<std::uint8_t[]> rgb(new std::uint8_t[bytes]);
+    advise_huge_pages(rgb.get(), bytes);
     struct NoState {};
     detail::run_in_bands<NoState>(
         (image.height() + kRowsPerBand - 1) / kRowsPerBand, encoding_threads(threads),
@@ -231,10 +237,10 @@ std::vector<std::uint8_t> encode_png(const Image& image, Transfer transfer, int 
             const std::size_t y0 = static_cast<std::size_t>(band) * kRowsPerBand;
             const std::size_t y1 =
                 std::min<std::size_t>(y0 + kRowsPerBand, static_cast<std::size_t>(image.height()));
-            to_8bit(image.data() + stride * y0, stride * (y1 - y0), rgb.data() + stride * y0,
+            to_8bit(image.data() + stride * y0, stride * (y1 - y0), rgb.get() + stride * y0,
                     transfer);
         });
-    return detail::encode_png_rgb(rgb.data(), image.width(), image.height(),
+    return detail::encode_png_rgb(rgb.get(), image.width(), image.height(),
                                   encoding_threads(threads));
 }
 

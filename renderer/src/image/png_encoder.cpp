@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "image/png_deflate.h"
+#include "tessera/huge_pages.h"
 
 namespace tessera::detail {
 namespace {
@@ -20,6 +21,8 @@ namespace {
 thread_local unsigned t_threads = 1;
 thread_local std::size_t t_row_bytes = 0;
 thread_local std::exception_ptr t_error;
+// Blocks from this size on are advised into huge pages.
+constexpr std::size_t kAdvisedBytes = std::size_t{4} << 20;
 
 // stb's hook: the zlib stream of its filtered rows, in a block stb frees with free().
 unsigned char* compress_for_stb(unsigned char* data, int size, int* out_size, int /*quality*/) {
@@ -37,6 +40,15 @@ unsigned char* compress_for_stb(unsigned char* data, int size, int* out_size, in
         t_error = std::current_exception();
         return nullptr;
     }
+}
+
+// stb's buffers, its filtered rows the largest (the image's size again): a fresh block of
+// megabytes faulted in 4 KiB pages cost more than deflating it, so large ones are advised
+// into huge pages first (tessera/huge_pages.h).
+void* malloc_for_stb(std::size_t size) {
+    void* p = std::malloc(size);
+    if (p != nullptr && size >= kAdvisedBytes) advise_huge_pages(p, size);
+    return p;
 }
 
 unsigned int crc_for_stb(const unsigned char* data, int size) {
@@ -64,6 +76,9 @@ unsigned int crc_for_stb(const unsigned char* data, int size) {
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STBIW_ZLIB_COMPRESS tessera::detail::compress_for_stb
 #define STBIW_CRC32 tessera::detail::crc_for_stb
+#define STBIW_MALLOC(size) tessera::detail::malloc_for_stb(size)
+#define STBIW_REALLOC(p, size) std::realloc(p, size)
+#define STBIW_FREE(p) std::free(p)
 #include <stb/stb_image_write.h>
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop
