@@ -4,6 +4,7 @@
 // for them; and the quick look's framing of a model's bounds.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -110,9 +111,23 @@ TEST(SceneFiles, DiskFilesReadWhatTheSceneAsksForBesideIt) {
     ASSERT_FALSE(missing.has_value());
     EXPECT_NE(missing.error().message.find("models/pyramid.obj"), std::string::npos);
     EXPECT_TRUE(empty.read().empty());
-    std::filesystem::remove_all(dir);
     EXPECT_TRUE(may_name_files(kByFile));
     EXPECT_FALSE(may_name_files(kInline));
+    // A key spelled with an escape is still a key ("\u0066ile" is "file"), and its file read.
+    std::string escaped = kByFile;
+    escaped.replace(escaped.find("\"file\""), 6, "\"\\u0066ile\"");
+    EXPECT_TRUE(may_name_files(escaped));
+    DiskFiles escaped_disk(dir.string());
+    ASSERT_TRUE(parse_valid_scene(escaped, 1, escaped_disk.files()).has_value());
+    EXPECT_EQ(escaped_disk.read(), (SceneFileParts{{"models/pyramid.obj", kObj}}));
+    // A FIFO (or a device) by that name is not read: it would never end.
+    const auto fifo_dir = dir / "fifo";
+    std::filesystem::create_directories(fifo_dir / "models");
+    ASSERT_EQ(::mkfifo((fifo_dir / "models" / "pyramid.obj").c_str(), 0600), 0);
+    DiskFiles fifo(fifo_dir.string());
+    EXPECT_FALSE(parse_valid_scene(kByFile, 1, fifo.files()).has_value());
+    EXPECT_TRUE(fifo.read().empty());
+    std::filesystem::remove_all(dir);
     EXPECT_EQ(folder_of_scene("a/b/scene.json"), "a/b/");
     EXPECT_EQ(folder_of_scene("scene.json"), "");
 }

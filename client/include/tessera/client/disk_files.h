@@ -12,9 +12,9 @@
 
 namespace tessera::client {
 
-// Whether the scene's text may name a file: it has a "file" or "texture" key, or an OBJ text
-// with mtllib. Cheap, and never false for a JSON scene that names one (unless it spells a
-// key with \u escapes), so that a scene without files is sent as it is, unparsed.
+// Whether the scene's text may name a file: it has a "file" or "texture" key, an OBJ text
+// with mtllib, or a \u escape (which may spell such a key). Cheap, and never false for a
+// JSON scene that names one, so that a scene without files is sent as it is, unparsed.
 bool may_name_files(std::string_view scene_text);
 
 // SceneFiles over the folder `folder` ("" or "." for the working directory): each file asked
