@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <memory>
 #include <new>
 #include <stdexcept>
 
@@ -49,26 +50,32 @@ class BandDeflater {
         z_.next_in = const_cast<std::uint8_t*>(in);  // zlib's API is not const, it only reads
         z_.avail_in = static_cast<uInt>(size);
         const int flush = last ? Z_FINISH : Z_SYNC_FLUSH;
-        // The bound holds for Z_FINISH; a sync flush adds its 5-byte marker, and the loop
-        // takes more room if ever zlib needs it.
-        std::size_t room = deflateBound(&z_, static_cast<uLong>(size)) + 16;
-        std::vector<std::uint8_t>& out = band.deflated;
+        // Into the thread's scratch buffer, then copied out at its size: a band's stream is
+        // a small part of its bound, and a vector sized to the bound was zeroed whole (6 MB
+        // at 1080p, page faults included, a sixth of a fresh process's encoding). The bound
+        // holds for Z_FINISH; a sync flush adds its 5-byte marker, and the loop takes more
+        // room if ever zlib needs it. zlib's output does not depend on how its room is given.
+        const std::size_t bound = deflateBound(&z_, static_cast<uLong>(size)) + 16;
+        if (scratch_bytes_ < bound) {
+            scratch_.reset(new std::uint8_t[bound]);  // not zeroed: only what zlib writes is read
+            scratch_bytes_ = bound;
+        }
+        band.deflated.clear();
         for (;;) {
-            const std::size_t start = out.size();
-            out.resize(start + room);
-            z_.next_out = out.data() + start;
-            z_.avail_out = static_cast<uInt>(room);
+            z_.next_out = scratch_.get();
+            z_.avail_out = static_cast<uInt>(scratch_bytes_);
             const int status = deflate(&z_, flush);
-            out.resize(out.size() - z_.avail_out);
             if (status == Z_STREAM_ERROR) throw std::logic_error("PNG: zlib stream error");
+            band.deflated.insert(band.deflated.end(), scratch_.get(), z_.next_out);
             const bool finished = last ? status == Z_STREAM_END : z_.avail_out > 0;
             if (finished) return;
-            room = 64 * 1024;
         }
     }
 
   private:
     z_stream z_{};
+    std::unique_ptr<std::uint8_t[]> scratch_;
+    std::size_t scratch_bytes_ = 0;
 };
 
 }  // namespace
