@@ -24,6 +24,7 @@
 #include "request_checks.h"
 #include "scene_cache.h"
 #include "stack_trim.h"
+#include "tessera/client/scene_id.h"
 #include "tessera/huge_pages.h"
 #include "tessera/scene_defaults.h"
 #include "tessera/version.h"
@@ -544,7 +545,8 @@ namespace {
 // close.
 Expected<SceneBody, ApiError> read_body(const Request& req, const ContentReader& reader,
                                         std::uint64_t limit, int timeout_s,
-                                        ParseBudget::Share& share) {
+                                        ParseBudget::Share& share,
+                                        client::TextIdHasher* hasher = nullptr) {
     const std::string encoding = req.get_header_value("Transfer-Encoding");
     const bool chunked = encoding.find("chunked") != std::string::npos;
     if (!has_body(req)) {
@@ -602,6 +604,7 @@ Expected<SceneBody, ApiError> read_body(const Request& req, const ContentReader&
         held = total;
         if (multipart) return parts.append(data, length);
         body.scene.append(data, length);
+        if (hasher) hasher->add({data, length});
         return true;
     };
     const bool ok = multipart
@@ -722,13 +725,15 @@ void HttpApi::Impl::upload_scene(const Request& req, Response& res, const Conten
     }
     if (!id.empty() && !is_scene_id(id)) return write_error(res, bad_scene_id(id));
     ParseBudget::Share share = parse_budget.empty_share();
-    auto body =
-        read_body(req, reader, options.limits.max_body_bytes, options.request_timeout_s, share);
+    client::TextIdHasher hasher;  // the id of a plain body, hashed as it arrives
+    auto body = read_body(req, reader, options.limits.max_body_bytes, options.request_timeout_s,
+                          share, &hasher);
     if (!body) return write_error(res, body.error());
     if (!share.grow_to(body->size(), Clock::now() + kParseWait)) {
         return write_error(res, bodies_busy(1));
     }
-    const std::string computed = scene_id_of(body->scene, body->files);
+    const std::string computed =
+        req.is_multipart_form_data() ? scene_id_of(body->scene, body->files) : hasher.id();
     if (id.empty()) id = computed;
     if (id != computed) return write_error(res, scene_hash_mismatch(id, computed));
     auto uploaded = scenes.upload(id, t_trace.owner, [&] { return build_scene(id, *body); });

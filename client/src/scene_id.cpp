@@ -52,6 +52,21 @@ std::string scene_id(std::string_view text) {
     return sha.hex();
 }
 
+struct TextIdHasher::Impl {
+    Sha256 sha;
+};
+
+TextIdHasher::TextIdHasher() : impl_(std::make_unique<Impl>()) {}
+TextIdHasher::~TextIdHasher() = default;
+
+void TextIdHasher::add(std::string_view bytes) {
+    impl_->sha.add(bytes);
+}
+
+std::string TextIdHasher::id() {
+    return impl_->sha.hex();
+}
+
 std::string scene_id(std::string_view text, const SceneFileParts& files) {
     // A scene without files keeps the id of its text alone (PUT of the bare body).
     if (files.empty()) return scene_id(text);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -19,5 +20,23 @@ using SceneFileParts = std::map<std::string, std::string>;
 // decimal), then for each file in name order its name and its bytes, each as a netstring.
 std::string scene_id(std::string_view text);
 std::string scene_id(std::string_view text, const SceneFileParts& files);
+
+// scene_id(text) of a text given piece by piece: a server hashes an upload as it arrives,
+// while it waits for the rest, rather than reading all of it again once it is in.
+class TextIdHasher {
+  public:
+    TextIdHasher();
+    ~TextIdHasher();
+    TextIdHasher(const TextIdHasher&) = delete;
+    TextIdHasher& operator=(const TextIdHasher&) = delete;
+
+    void add(std::string_view bytes);
+    // The id of everything added; once, after the last add().
+    std::string id();
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace tessera::client
