@@ -44,7 +44,7 @@ if(TESSERA_SANITIZER)
 endif()
 math(EXPR hostile_timeout "300 * ${TESSERA_TEST_SLOWDOWN}")
 set_tests_properties(hostile_http PROPERTIES TIMEOUT ${hostile_timeout}
-                     ENVIRONMENT "TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN};TESSERA_HOSTILE_RSS_LIMIT_MB=${hostile_rss_mb}")
+                     ENVIRONMENT "TESSERA_TEST_SLOWDOWN=${TESSERA_TEST_SLOWDOWN};TESSERA_HOSTILE_RSS_LIMIT_MB=${hostile_rss_mb};TESSERA_SANITIZER=${TESSERA_SANITIZER}")
 
 # Faults against the real program: a client gone mid-render (cancelled, slot freed), a job
 # cancelled at every state, SIGTERM with renders and jobs in flight.

@@ -287,8 +287,15 @@ for name, scene in SCENES.items():
 
 
 # Giant arrays and strings, up to the body limit: valid ones render (8x6); the rest are
-# refused by size or by rule.
+# refused by size or by rule. Under ThreadSanitizer only the five sent at once below: the
+# others are one large parse each on one thread (no race to find), which took most of this
+# test's 160 s there; the Release and ASan runs send them all.
+UNDER_TSAN = os.environ.get("TESSERA_SANITIZER") == "thread"
+
+
 def giant(name, body, expect, code=None, valid=None, headers=()):
+    if UNDER_TSAN:
+        return
     add("giant arrays", name, render(body, headers=headers), expect=expect, code=code,
         valid=valid)
 
