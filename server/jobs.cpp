@@ -434,26 +434,36 @@ void JobManager::forget_old_locked() {
         return !job || job->ended_at().has_value();
     });
     // Finished jobs, oldest first; those past their time go, then the oldest beyond the count
-    // or the memory budget.
-    std::vector<std::pair<Clock::time_point, std::string>> finished;
+    // or the memory budget. Each job's bytes are read once: an ended job's image asked for
+    // meanwhile (a job cancelled before it started gets one then) would have made the sum
+    // taken off larger than the sum added, and the unsigned total wrap round to "too big",
+    // forgetting every finished job, one that ended a moment ago too.
+    struct Finished {
+        Clock::time_point ended;
+        std::string id;
+        std::size_t bytes;
+        bool operator<(const Finished& o) const {
+            return ended < o.ended || (ended == o.ended && id < o.id);
+        }
+    };
+    std::vector<Finished> finished;
     std::size_t bytes = 0;
     for (const auto& [id, job] : jobs_) {
         if (const auto ended = job->ended_at()) {
-            finished.emplace_back(*ended, id);
-            bytes += job->bytes_held();
+            finished.push_back({*ended, id, job->bytes_held()});
+            bytes += finished.back().bytes;
         }
     }
     std::sort(finished.begin(), finished.end());
     const auto ttl = std::chrono::seconds(settings_.job_ttl_s);
     std::size_t left = finished.size();
-    for (const auto& [ended, id] : finished) {
-        const bool too_old = now - ended >= ttl;
+    for (const Finished& f : finished) {
+        const bool too_old = now - f.ended >= ttl;
         const bool too_many = left > static_cast<std::size_t>(settings_.max_jobs);
         const bool too_big = bytes > settings_.max_bytes_kept;
         if (!too_old && !too_many && !too_big) break;
-        const auto it = jobs_.find(id);
-        bytes -= it->second->bytes_held();
-        jobs_.erase(it);
+        jobs_.erase(f.id);
+        bytes -= f.bytes;
         --left;
     }
 }
