@@ -540,9 +540,9 @@ namespace {
 
 // The body, read up to the limit, its bytes taken from `share` (of the body budget) as they
 // arrive: the scene itself, or a multipart body's scene and files (multipart_body.h), the
-// limit applying to all of its parts together. A request without Content-Length or chunked
-// encoding has no body (RFC 9112); this version would otherwise wait for the connection to
-// close.
+// limit applying to all of its parts together. A plain (not multipart) body is also fed to
+// `hasher` as it arrives. A request without Content-Length or chunked encoding has no body
+// (RFC 9112); this version would otherwise wait for the connection to close.
 Expected<SceneBody, ApiError> read_body(const Request& req, const ContentReader& reader,
                                         std::uint64_t limit, int timeout_s,
                                         ParseBudget::Share& share,

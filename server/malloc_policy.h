@@ -10,7 +10,8 @@ namespace tessera::server {
 // Freed memory at an arena's top kept up to 8 MiB: by default glibc gives back every 128 KiB
 // freed there at once, and each give-back is a madvise whose TLB flush interrupts every core;
 // a 32x32 render paid three of them and the page faults of taking the memory back (0.09 ms,
-// docs/performance.md). The parse of a large body still gives its memory back (malloc_trim).
+// docs/architecture.md, "Small requests"). The parse of a large body still gives its memory
+// back (malloc_trim).
 void set_malloc_policy();
 
 }  // namespace tessera::server

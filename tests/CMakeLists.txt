@@ -174,8 +174,9 @@ endif()
 
 # The golden images (tests/golden/): every example scene and both SPD scenes, rendered by the
 # CLI, against the stored references with zero tolerance, in every build (the determinism
-# promise covers Release, PGO and the sanitizer builds; under TSan a subset, below). scripts/update-golden.sh regenerates
-# them; the last run's renders are kept in golden-actual/ in the build folder.
+# promise covers Release, PGO and the sanitizer builds; under TSan a subset, below).
+# scripts/update-golden.sh regenerates them; the last run's renders are kept in
+# golden-actual/ in the build folder.
 # Under ThreadSanitizer, whose arithmetic is the ASan build's (-O1), only the scenes also
 # rendered on other thread counts and tile sizes: the races are what it is there for.
 set(golden_only)

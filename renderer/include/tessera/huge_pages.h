@@ -11,9 +11,10 @@ namespace tessera {
 // The huge page of x86-64 Linux (transparent huge pages).
 inline constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
 
-// Advises huge pages for the whole 2 MiB pages inside [data, data + bytes); only memory not
-// yet touched gains. Advice only: the kernel may refuse it, and nothing changes but speed.
-void advise_huge_pages(const void* data, std::size_t bytes);
+// Advises huge pages for the whole 2 MiB pages inside [data, data + bytes), which are not read
+// (memory fresh from malloc may be given); only memory not yet touched gains. Advice only: the
+// kernel may refuse it, and nothing changes but speed.
+void advise_huge_pages(void* data, std::size_t bytes);
 
 // Capacity for at least `n` characters, a new buffer advised before the old ones move in.
 void reserve_huge(std::string& text, std::size_t n);

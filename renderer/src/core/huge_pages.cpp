@@ -6,7 +6,7 @@
 
 namespace tessera {
 
-void advise_huge_pages(const void* data, std::size_t bytes) {
+void advise_huge_pages(void* data, std::size_t bytes) {
 #ifdef MADV_HUGEPAGE
     if (bytes < 2 * kHugePageBytes) return;
     const auto start = reinterpret_cast<std::uintptr_t>(data);

@@ -21,8 +21,6 @@ namespace {
 thread_local unsigned t_threads = 1;
 thread_local std::size_t t_row_bytes = 0;
 thread_local std::exception_ptr t_error;
-// Blocks from this size on are advised into huge pages.
-constexpr std::size_t kAdvisedBytes = std::size_t{4} << 20;
 
 // stb's hook: the zlib stream of its filtered rows, in a block stb frees with free().
 unsigned char* compress_for_stb(unsigned char* data, int size, int* out_size, int /*quality*/) {
@@ -44,10 +42,10 @@ unsigned char* compress_for_stb(unsigned char* data, int size, int* out_size, in
 
 // stb's buffers, its filtered rows the largest (the image's size again): a fresh block of
 // megabytes faulted in 4 KiB pages cost more than deflating it, so large ones are advised
-// into huge pages first (tessera/huge_pages.h).
+// into huge pages first (tessera/huge_pages.h, which leaves blocks of under two alone).
 void* malloc_for_stb(std::size_t size) {
     void* p = std::malloc(size);
-    if (p != nullptr && size >= kAdvisedBytes) advise_huge_pages(p, size);
+    if (p != nullptr) advise_huge_pages(p, size);
     return p;
 }
 
